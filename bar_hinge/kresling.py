@@ -1,0 +1,315 @@
+"""Kresling cells, modules and assemblies as bar-hinge structures.
+
+Layout
+------
+An assembly is a stack of cells along ``+z``.  A *module* is two cells of the
+same design and opposite chirality, so that its end polygons do not rotate
+relative to each other (Section 3.1 of the paper).  Rings of ``N`` polygon
+vertices separate the cells; every ring also has a centre node from which its
+polygon is triangulated.  Ring ``r`` of an assembly of ``n`` modules is an *end*
+ring for even ``r`` (``0, 2, ..., 2 n``) and a module's *middle* ring for odd ``r``.
+
+A cell of chirality ``c = +1`` (``-1``) between the rings ``B`` and ``T`` has its
+top ring rotated by ``+alpha`` (``-alpha``) about ``+z``.  With vertex ``k`` at the
+azimuth ``offset + 2 pi k / N`` the creases are
+
+* valley ``B_k - T_{k+c}`` (length ``V``), mountain ``B_k - T_k`` (length ``M``),
+* polygon sides ``B_k - B_{k+1}`` and ``T_k - T_{k+1}`` (length ``P``),
+
+and the facets are the triangles ``(B_k, B_{k+c}, T_{k+c})`` and ``(B_k, T_{k+c}, T_k)``.
+
+Stiffness categories (paper Section 3.1), see :class:`KreslingStiffness`.
+Hinges with zero stiffness (by default the mountain creases, which are open
+slits) are left out of the structure; their fold lines remain as bars.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from .design import DesignError, KreslingDesign
+from .structure import BarHingeStructure
+
+__all__ = [
+    "BAR_CATEGORIES",
+    "FACET_CATEGORIES",
+    "HINGE_CATEGORIES",
+    "KreslingAssembly",
+    "KreslingStiffness",
+    "build_assembly",
+    "build_cell",
+    "build_cells",
+]
+
+#: Bar category codes.
+BAR_CATEGORIES = {0: "polygon_side", 1: "polygon_spoke", 2: "valley", 3: "mountain"}
+#: Hinge category codes.
+HINGE_CATEGORIES = {0: "valley", 1: "mountain", 2: "facet_polygon", 3: "polygon"}
+#: Triangle category codes of :attr:`KreslingAssembly.triangles`.
+FACET_CATEGORIES = {0: "facet", 1: "end_polygon", 2: "middle_polygon"}
+
+
+@dataclass(frozen=True)
+class KreslingStiffness:
+    """Stiffness categories of the Kresling bar-hinge model (paper Section 3.1).
+
+    Parameters
+    ----------
+    crease : float
+        Torsional stiffness per unit length of valley and facet-polygon creases,
+        ``k_c^f`` [N m/(rad m)] (0.047 measured, Appendix 2).
+    polygon_factor : float
+        Polygon plate bending stiffness per unit length over ``crease`` (``k_e^f = 10 k_c^f``).
+    mountain_factor : float
+        Mountain crease stiffness per unit length over ``crease`` (0: open slits).
+    bar_factor : float
+        Axial rigidity of the bars over ``crease`` (``k^s = 1e5 k_c^f``, giving [N]).
+    mountain_bar_factor : float
+        Axial rigidity of the mountain-crease bars over ``crease`` (``1e3``).
+    """
+
+    crease: float = 0.047
+    polygon_factor: float = 10.0
+    mountain_factor: float = 0.0
+    bar_factor: float = 1.0e5
+    mountain_bar_factor: float = 1.0e3
+
+    def __post_init__(self) -> None:
+        if not (np.isfinite(self.crease) and self.crease > 0):
+            raise DesignError(f"crease stiffness must be > 0 N/rad, got {self.crease}")
+        for name in ("polygon_factor", "mountain_factor", "bar_factor", "mountain_bar_factor"):
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value >= 0):
+                raise DesignError(f"{name} must be finite and >= 0, got {value}")
+        if self.bar_factor <= 0 or self.mountain_bar_factor <= 0:
+            raise DesignError("bar_factor and mountain_bar_factor must be > 0")
+
+    @property
+    def polygon(self) -> float:
+        """``k_e^f`` [N/rad]."""
+        return self.polygon_factor * self.crease
+
+    @property
+    def mountain(self) -> float:
+        """Mountain crease stiffness per unit length [N/rad]."""
+        return self.mountain_factor * self.crease
+
+    @property
+    def bar(self) -> float:
+        """Axial rigidity ``k^s`` of ordinary bars [N]."""
+        return self.bar_factor * self.crease
+
+    @property
+    def mountain_bar(self) -> float:
+        """Axial rigidity ``k_m^s`` of mountain-crease bars [N]."""
+        return self.mountain_bar_factor * self.crease
+
+
+@dataclass(frozen=True, eq=False)
+class KreslingAssembly:
+    """A Kresling stack as a bar-hinge structure plus its node bookkeeping.
+
+    Attributes
+    ----------
+    design : KreslingDesign
+    cells : tuple of (state, chirality)
+        One entry per cell from the bottom (``z = 0``) up.
+    stiffness : KreslingStiffness
+    structure : BarHingeStructure
+        Built in the configuration of the given states, which is stress-free.
+    ring_nodes : (n_rings, N) int array
+        Polygon vertex nodes of each ring.
+    ring_centres : (n_rings,) int array
+        Centre node of each ring.
+    ring_z : (n_rings,) array
+        Axial position of each ring [m].
+    ring_offset : (n_rings,) array
+        Azimuth of vertex 0 of each ring [rad].
+    triangles : (n_tri, 3) int array
+        Every triangle of the surface (side facets and polygon triangles).
+    triangle_category : (n_tri,) int array
+        Codes of :data:`FACET_CATEGORIES`.
+    triangle_cell : (n_tri,) int array
+        Cell of each side facet, or ``-1`` for polygon triangles.
+    """
+
+    design: KreslingDesign
+    cells: tuple[tuple[int, int], ...]
+    stiffness: KreslingStiffness
+    structure: BarHingeStructure
+    ring_nodes: np.ndarray
+    ring_centres: np.ndarray
+    ring_z: np.ndarray
+    ring_offset: np.ndarray
+    triangles: np.ndarray
+    triangle_category: np.ndarray
+    triangle_cell: np.ndarray
+
+    @property
+    def n_rings(self) -> int:
+        return len(self.ring_z)
+
+    @property
+    def length(self) -> float:
+        """Total length of the stack [m]."""
+        return float(self.ring_z[-1] - self.ring_z[0])
+
+    def ring_dofs(self, ring: int, components: Sequence[int] = (0, 1, 2),
+                  include_centre: bool = True) -> np.ndarray:
+        """Global DOF indices of one ring's nodes for the given components (0=x, 1=y, 2=z)."""
+        nodes = list(self.ring_nodes[ring])
+        if include_centre:
+            nodes.append(int(self.ring_centres[ring]))
+        nodes = np.asarray(nodes, dtype=np.int64)
+        comps = np.asarray(components, dtype=np.int64)
+        return (3 * nodes[:, None] + comps[None, :]).ravel()
+
+
+def build_cells(
+    design: KreslingDesign,
+    cells: Sequence[tuple[int, int]],
+    stiffness: KreslingStiffness | None = None,
+) -> KreslingAssembly:
+    """Build a stack of cells, each given as ``(state, chirality)`` with chirality +1 or -1.
+
+    Rings between cells are shared.  Ring ``r`` is a polygon of the middle kind if
+    it joins two cells of opposite chirality inside one module, i.e. for odd ``r``
+    in a stack built by :func:`build_assembly`; :func:`build_cells` marks as end
+    rings the first and last ring and every ring with even index.
+    """
+    stiffness = stiffness or KreslingStiffness()
+    if len(cells) == 0:
+        raise DesignError("an assembly needs at least one cell")
+    for state, chirality in cells:
+        if state not in (0, 1):
+            raise DesignError(f"state must be 0 or 1, got {state!r}")
+        if chirality not in (1, -1):
+            raise DesignError(f"chirality must be +1 or -1, got {chirality!r}")
+    N = design.N
+    n_rings = len(cells) + 1
+    ring_z = np.zeros(n_rings)
+    ring_offset = np.zeros(n_rings)
+    for c, (state, chirality) in enumerate(cells):
+        ring_z[c + 1] = ring_z[c] + design.cell_length(state)
+        ring_offset[c + 1] = ring_offset[c] + chirality * design.alpha(state)
+
+    k = np.arange(N)
+    ring_nodes = np.arange(n_rings * N).reshape(n_rings, N)
+    ring_centres = n_rings * N + np.arange(n_rings)
+    azimuth = ring_offset[:, None] + 2.0 * np.pi * k[None, :] / N
+    nodes = np.zeros((n_rings * (N + 1), 3))
+    nodes[: n_rings * N, 0] = (design.R * np.cos(azimuth)).ravel()
+    nodes[: n_rings * N, 1] = (design.R * np.sin(azimuth)).ravel()
+    nodes[: n_rings * N, 2] = np.repeat(ring_z, N)
+    nodes[n_rings * N:, 2] = ring_z
+
+    is_end = np.zeros(n_rings, dtype=bool)
+    is_end[::2] = True
+    is_end[[0, -1]] = True
+
+    bars, bar_cat, bar_ea = [], [], []
+    hinges, hinge_cat, hinge_k = [], [], []
+    tris, tri_cat, tri_cell = [], [], []
+
+    def add(lst, cat, val, items, code, value):
+        lst.append(items)
+        cat.append(np.full(len(items), code))
+        val.append(np.full(len(items), value))
+
+    # polygons: sides, spokes, plate bending hinges, triangles
+    for r in range(n_rings):
+        V = ring_nodes[r]
+        C = ring_centres[r]
+        nxt, prv = np.roll(V, -1), np.roll(V, 1)
+        add(bars, bar_cat, bar_ea, np.stack([V, nxt], 1), 0, stiffness.bar)
+        add(bars, bar_cat, bar_ea, np.stack([np.full(N, C), V], 1), 1, stiffness.bar)
+        if stiffness.polygon > 0:
+            add(hinges, hinge_cat, hinge_k, np.stack([prv, np.full(N, C), V, nxt], 1), 3,
+                stiffness.polygon)
+        tris.append(np.stack([np.full(N, C), V, nxt], 1))
+        tri_cat.append(np.full(N, 1 if is_end[r] else 2))
+        tri_cell.append(np.full(N, -1))
+
+    for c, (_state, ch) in enumerate(cells):
+        B, T = ring_nodes[c], ring_nodes[c + 1]
+        CB, CT = ring_centres[c], ring_centres[c + 1]
+        Bk, Bkc, Bmc = B[k], B[(k + ch) % N], B[(k - ch) % N]
+        Tk, Tkc = T[k], T[(k + ch) % N]
+        add(bars, bar_cat, bar_ea, np.stack([Bk, Tkc], 1), 2, stiffness.bar)
+        add(bars, bar_cat, bar_ea, np.stack([Bk, Tk], 1), 3, stiffness.mountain_bar)
+        # valley: axis B_k - T_{k+c}, wings B_{k+c} (lower facet) and T_k (upper facet)
+        add(hinges, hinge_cat, hinge_k, np.stack([Bkc, Bk, Tkc, Tk], 1), 0, stiffness.crease)
+        if stiffness.mountain > 0:
+            # mountain: axis B_k - T_k, wings T_{k+c} and B_{k-c}
+            add(hinges, hinge_cat, hinge_k, np.stack([Tkc, Bk, Tk, Bmc], 1), 1,
+                stiffness.mountain)
+        # facet-polygon creases along the bottom and top polygon sides
+        add(hinges, hinge_cat, hinge_k,
+            np.stack([Tkc, Bk, Bkc, np.full(N, CB)], 1), 2, stiffness.crease)
+        add(hinges, hinge_cat, hinge_k,
+            np.stack([Bk, Tk, Tkc, np.full(N, CT)], 1), 2, stiffness.crease)
+        tris.append(np.stack([Bk, Bkc, Tkc], 1))
+        tris.append(np.stack([Bk, Tkc, Tk], 1))
+        tri_cat.append(np.zeros(2 * N, dtype=np.int64))
+        tri_cell.append(np.full(2 * N, c))
+
+    def cat(parts, dtype=float):
+        return np.concatenate(parts).astype(dtype)
+
+    structure = BarHingeStructure(
+        nodes=nodes,
+        bars=cat(bars, np.int64),
+        axial_rigidity=cat(bar_ea),
+        hinges=cat(hinges, np.int64).reshape(-1, 4),
+        hinge_stiffness=cat(hinge_k),
+        bar_category=cat(bar_cat, np.int64),
+        hinge_category=cat(hinge_cat, np.int64),
+        category_names={"bar": BAR_CATEGORIES, "hinge": HINGE_CATEGORIES},
+    )
+    return KreslingAssembly(
+        design=design,
+        cells=tuple((int(s), int(c)) for s, c in cells),
+        stiffness=stiffness,
+        structure=structure,
+        ring_nodes=ring_nodes,
+        ring_centres=ring_centres,
+        ring_z=ring_z,
+        ring_offset=ring_offset,
+        triangles=cat(tris, np.int64).reshape(-1, 3),
+        triangle_category=cat(tri_cat, np.int64),
+        triangle_cell=cat(tri_cell, np.int64),
+    )
+
+
+def build_cell(
+    design: KreslingDesign, state: int, chirality: int = 1,
+    stiffness: KreslingStiffness | None = None,
+) -> KreslingAssembly:
+    """One cell at a stable state, with both end polygons."""
+    return build_cells(design, [(state, chirality)], stiffness)
+
+
+def build_assembly(
+    design: KreslingDesign,
+    states: Sequence[int] | int,
+    stiffness: KreslingStiffness | None = None,
+) -> KreslingAssembly:
+    """Modules stacked base to top, each two cells of chirality +1 then -1.
+
+    Parameters
+    ----------
+    states : sequence of 0/1, or int
+        The stable state of each module, base first (an int means one module).
+    """
+    if isinstance(states, int | np.integer):
+        states = [int(states)]
+    states = list(states)
+    if not states:
+        raise DesignError("states must name at least one module")
+    cells = []
+    for s in states:
+        cells += [(s, 1), (s, -1)]
+    return build_cells(design, cells, stiffness)

@@ -1,0 +1,1 @@
+"""Subcommands of the ``kresling`` command line (see :mod:`comparison.cli`)."""
