@@ -31,6 +31,15 @@ __all__ = [
 TWO_PI = 2.0 * np.pi
 
 
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise cross product of (n, 3) arrays (cheaper than np.cross for small n)."""
+    out = np.empty_like(a)
+    out[:, 0] = a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1]
+    out[:, 1] = a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2]
+    out[:, 2] = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+    return out
+
+
 # --------------------------------------------------------------------------- bars
 def bar_strain(x: np.ndarray, bars: np.ndarray, rest_length: np.ndarray) -> np.ndarray:
     """Green-Lagrange strain of each bar.
@@ -87,8 +96,8 @@ def _hinge_vectors(x: np.ndarray, hinges: np.ndarray):
     u = xj - xi  # r_ij
     e = xj - xk  # r_kj, along the hinge axis
     w = xl - xk  # r_kl
-    m = np.cross(u, e)
-    n = np.cross(e, w)
+    m = _cross(u, e)
+    n = _cross(e, w)
     return u, e, w, m, n
 
 
@@ -110,7 +119,7 @@ def dihedral_angle(
     _, e, _, m, n = _hinge_vectors(x, hinges)
     e_hat = e / np.linalg.norm(e, axis=1)[:, None]
     cos_part = np.einsum("ij,ij->i", m, n)
-    sin_part = np.einsum("ij,ij->i", np.cross(m, n), e_hat)
+    sin_part = np.einsum("ij,ij->i", _cross(m, n), e_hat)
     theta = np.mod(np.arctan2(sin_part, cos_part), TWO_PI)
     if reference is not None:
         theta = reference + np.angle(np.exp(1j * (theta - reference)))
@@ -138,24 +147,13 @@ def _gradient_parts(u, e, w, m, n):
     return grad, (s, s2, q, p, a, b, gi, gl)
 
 
+_SKEW_INDEX = np.array([0, 2, 1, 2, 0, 0, 1, 0, 0])
+_SKEW_SIGN = np.array([0.0, -1.0, 1.0, 1.0, 0.0, -1.0, -1.0, 1.0, 0.0])
+
+
 def _skew(v: np.ndarray) -> np.ndarray:
     """Cross-product matrices ``[v]x`` with ``[v]x y = v x y``, shape (n, 3, 3)."""
-    S = np.zeros((v.shape[0], 3, 3))
-    S[:, 0, 1] = -v[:, 2]
-    S[:, 0, 2] = v[:, 1]
-    S[:, 1, 0] = v[:, 2]
-    S[:, 1, 2] = -v[:, 0]
-    S[:, 2, 0] = -v[:, 1]
-    S[:, 2, 1] = v[:, 0]
-    return S
-
-
-# Selection matrices (3 x 12) of u = x_j - x_i, e = x_j - x_k, w = x_l - x_k.
-_I3 = np.eye(3)
-_Z3 = np.zeros((3, 3))
-_SEL_U = np.hstack([-_I3, _I3, _Z3, _Z3])
-_SEL_E = np.hstack([_Z3, _I3, -_I3, _Z3])
-_SEL_W = np.hstack([_Z3, _Z3, -_I3, _I3])
+    return (v[:, _SKEW_INDEX] * _SKEW_SIGN).reshape(-1, 3, 3)
 
 
 def dihedral_gradient_hessian(x: np.ndarray, hinges: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -164,48 +162,44 @@ def dihedral_gradient_hessian(x: np.ndarray, hinges: np.ndarray) -> tuple[np.nda
     The gradient is Liu & Paulino's closed form (up to the sign convention of the
     difference vectors).  The Hessian is its exact
     derivative, written with the Jacobians of ``m = u x e`` and ``n = e x w``; it is
-    symmetric and checked against finite differences in the tests.
+    symmetric (to round-off) and checked against finite differences in the tests.
     """
     u, e, w, m, n = _hinge_vectors(x, hinges)
     grad, (s, s2, q, p, a, b, gi, gl) = _gradient_parts(u, e, w, m, n)
     nh = u.shape[0]
     I3 = np.eye(3)[None]
     Su, Se, Sw = _skew(u), _skew(e), _skew(w)
-    # Jacobians (n, 3, 12)
-    Dm = -Se @ _SEL_U[None] + Su @ _SEL_E[None]
-    Dn = -Sw @ _SEL_E[None] + Se @ _SEL_W[None]
-    De = np.broadcast_to(_SEL_E, (nh, 3, 12))
-    # g_i = s m / q
-    dgi_dm = (s / q)[:, None, None] * (I3 - 2.0 * m[:, :, None] * m[:, None, :] / q[:, None, None])
-    dgi_de = m[:, :, None] * e[:, None, :] / (s * q)[:, None, None]
-    Dgi = dgi_dm @ Dm + dgi_de @ De
-    # g_l = -s n / p
-    dgl_dn = -(s / p)[:, None, None] * (I3 - 2.0 * n[:, :, None] * n[:, None, :] / p[:, None, None])
-    dgl_de = -n[:, :, None] * e[:, None, :] / (s * p)[:, None, None]
-    Dgl = dgl_dn @ Dn + dgl_de @ De
-    # a = u.e / s2, b = w.e / s2  -> gradients (n, 12)
-    Da = (
-        np.einsum("ni,ij->nj", e, _SEL_U)
-        + np.einsum("ni,ij->nj", u - 2.0 * a[:, None] * e, _SEL_E)
-    ) / s2[:, None]
-    Db = (
-        np.einsum("ni,ij->nj", e, _SEL_W)
-        + np.einsum("ni,ij->nj", w - 2.0 * b[:, None] * e, _SEL_E)
-    ) / s2[:, None]
-    Dgj = (
-        (a - 1.0)[:, None, None] * Dgi
-        + gi[:, :, None] * Da[:, None, :]
-        - b[:, None, None] * Dgl
-        - gl[:, :, None] * Db[:, None, :]
-    )
-    Dgk = (
-        (b - 1.0)[:, None, None] * Dgl
-        + gl[:, :, None] * Db[:, None, :]
-        - a[:, None, None] * Dgi
-        - gi[:, :, None] * Da[:, None, :]
-    )
+    zero = np.zeros((nh, 3, 3))
+    # dm = -[e]x du + [u]x de and dn = -[w]x de + [e]x dw, by node blocks (i, j, k, l)
+    Dm = np.concatenate([Se, Su - Se, -Su, zero], axis=2)
+    Dn = np.concatenate([zero, -Sw, Sw - Se, Se], axis=2)
+    # g_i = s m / q and g_l = -s n / p: derivatives w.r.t. m (n) and e
+    dgi_dm = (s / q)[:, None, None] * (I3 - (2.0 / q)[:, None, None] * m[:, :, None] * m[:, None, :])
+    dgl_dn = -(s / p)[:, None, None] * (I3 - (2.0 / p)[:, None, None] * n[:, :, None] * n[:, None, :])
+    ce_i = m / (s * q)[:, None]
+    ce_l = -n / (s * p)[:, None]
+    Dgi = dgi_dm @ Dm
+    Dgl = dgl_dn @ Dn
+    # the e-derivative terms: ce (x) e, with de = dx_j - dx_k
+    ti = ce_i[:, :, None] * e[:, None, :]
+    tl = ce_l[:, :, None] * e[:, None, :]
+    Dgi[:, :, 3:6] += ti
+    Dgi[:, :, 6:9] -= ti
+    Dgl[:, :, 3:6] += tl
+    Dgl[:, :, 6:9] -= tl
+    # a = u.e / s2 and b = w.e / s2: gradients (n, 12) by node blocks
+    au = e / s2[:, None]
+    ae = (u - 2.0 * a[:, None] * e) / s2[:, None]
+    bw = au
+    be = (w - 2.0 * b[:, None] * e) / s2[:, None]
+    Da = np.concatenate([-au, au + ae, -ae, np.zeros_like(au)], axis=1)
+    Db = np.concatenate([np.zeros_like(au), be, -bw - be, bw], axis=1)
+    gi_Da = gi[:, :, None] * Da[:, None, :]
+    gl_Db = gl[:, :, None] * Db[:, None, :]
+    a3, b3 = a[:, None, None], b[:, None, None]
+    Dgj = (a3 - 1.0) * Dgi + gi_Da - b3 * Dgl - gl_Db
+    Dgk = (b3 - 1.0) * Dgl + gl_Db - a3 * Dgi - gi_Da
     H = np.concatenate([Dgi, Dgj, Dgk, Dgl], axis=1)
-    H = 0.5 * (H + np.transpose(H, (0, 2, 1)))
     # The parts above differentiate the opposite-signed angle (r_ij = x_i - x_j in
     # Liu & Paulino's notation); flip to the angle of dihedral_angle().
     return -grad, -H

@@ -11,10 +11,17 @@ and other ``ValueError``) print one line on stderr and return 2.
 
 from __future__ import annotations
 
-import argparse
-import importlib
-import sys
-from collections.abc import Sequence
+import os
+
+# The bar-hinge systems are small (10^2 - 10^3 DOFs): a multithreaded BLAS only adds
+# overhead there, so the command line runs it single-threaded unless the user says otherwise.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+import argparse  # noqa: E402
+import importlib  # noqa: E402
+import sys  # noqa: E402
+from collections.abc import Sequence  # noqa: E402
 
 __all__ = ["COMMANDS", "UsageError", "main"]
 

@@ -1,0 +1,412 @@
+"""Nonlinear static solvers for bar-hinge structures.
+
+* :func:`solve_displacement_control` - Newton-Raphson with prescribed
+  displacements applied in adaptive load steps.
+* :func:`solve_mgdc` - the modified generalized displacement control method
+  (Yang & Shieh 1990; Leon et al. 2011), an arc-length type scheme that follows
+  limit points and snap-through under a proportional load.
+
+Both raise :class:`ConvergenceError` with the step, iteration and residual when
+they fail, and never return a state with NaN or inf.
+
+Linear solves
+    The tangent is assembled sparse (:meth:`BarHingeStructure.force_and_stiffness`).
+    Below ``DENSE_LIMIT`` free DOFs the free-free block is solved densely with
+    LAPACK (faster than a sparse factorization at that size); above, with SuperLU.
+    A singular free-free block raises :class:`ConvergenceError`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.linalg as sla
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from .structure import BarHingeStructure
+
+__all__ = [
+    "BoundaryConditions",
+    "ConvergenceError",
+    "PathResult",
+    "solve_displacement_control",
+    "solve_mgdc",
+]
+
+DENSE_LIMIT = 1500
+
+
+class ConvergenceError(RuntimeError):
+    """A nonlinear solve did not converge.
+
+    Attributes
+    ----------
+    step : int
+        Load step that failed (1-based).
+    iteration : int
+        Iterations done in that step.
+    residual : float
+        Norm of the out-of-balance force at the last iterate [N].
+    load_factor : float
+        Load factor reached by the last converged step.
+    """
+
+    def __init__(self, message: str, *, step: int, iteration: int, residual: float,
+                 load_factor: float) -> None:
+        super().__init__(
+            f"{message} (step {step}, iteration {iteration}, residual {residual:.3e} N, "
+            f"last converged load factor {load_factor:.6g})"
+        )
+        self.step = step
+        self.iteration = iteration
+        self.residual = residual
+        self.load_factor = load_factor
+
+
+@dataclass(frozen=True)
+class BoundaryConditions:
+    """Supports, prescribed displacements and loads, all by global DOF index.
+
+    Parameters
+    ----------
+    fixed : int array
+        DOFs held at zero displacement.
+    prescribed : int array
+        DOFs with prescribed displacement ``load_factor * prescribed_values``.
+    prescribed_values : float array
+        Reference displacement of each prescribed DOF [m].
+    load : (n_dofs,) float array, optional
+        Reference load vector [N], applied as ``load_factor * load``.
+    """
+
+    fixed: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    prescribed: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    prescribed_values: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    load: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        fixed = np.unique(np.asarray(self.fixed, dtype=np.int64))
+        pres = np.asarray(self.prescribed, dtype=np.int64).ravel()
+        vals = np.broadcast_to(np.asarray(self.prescribed_values, dtype=float), pres.shape).copy()
+        if len(np.unique(pres)) != len(pres):
+            raise ValueError("prescribed DOFs must be unique")
+        if np.intersect1d(fixed, pres).size:
+            raise ValueError("a DOF cannot be both fixed and prescribed")
+        object.__setattr__(self, "fixed", fixed)
+        object.__setattr__(self, "prescribed", pres)
+        object.__setattr__(self, "prescribed_values", vals)
+
+    def constrained(self) -> np.ndarray:
+        return np.concatenate([self.fixed, self.prescribed])
+
+    def free(self, n_dofs: int) -> np.ndarray:
+        mask = np.ones(n_dofs, dtype=bool)
+        mask[self.constrained()] = False
+        return np.flatnonzero(mask)
+
+
+@dataclass(frozen=True)
+class PathResult:
+    """An equilibrium path.
+
+    Attributes
+    ----------
+    load_factor : (n_steps + 1,) array
+        Load factor of each converged state (the first is the reference state, 0).
+    displacements : (n_steps + 1, n_dofs) array
+        Displacements [m] at each converged state.
+    reactions : (n_steps + 1, n_dofs) array
+        Internal force ``f_int`` [N]; on constrained DOFs this is the support reaction.
+    iterations : (n_steps + 1,) int array
+        Newton iterations of each step.
+    residuals : (n_steps + 1,) array
+        Final out-of-balance norm of each step [N].
+    """
+
+    load_factor: np.ndarray
+    displacements: np.ndarray
+    reactions: np.ndarray
+    iterations: np.ndarray
+    residuals: np.ndarray
+
+    @property
+    def n_steps(self) -> int:
+        return len(self.load_factor) - 1
+
+    @property
+    def total_iterations(self) -> int:
+        return int(self.iterations.sum())
+
+
+class _FreeSolver:
+    """Factorize and solve the free-free block of a sparse tangent.
+
+    Dense blocks try a Cholesky factorization first (the tangent is symmetric,
+    and positive definite on stable branches) and fall back to LU.
+    """
+
+    def __init__(self, free: np.ndarray, n_dofs: int) -> None:
+        self.free = free
+        self.dense = len(free) <= DENSE_LIMIT
+        self.n_dofs = n_dofs
+
+    def factor(self, K: sp.csr_matrix, step: int, iteration: int, residual: float,
+               load_factor: float):
+        free = self.free
+        try:
+            if self.dense:
+                Kd = K.toarray()
+                Kff = Kd[np.ix_(free, free)]
+                try:
+                    cho = sla.cho_factor(Kff, lower=True, check_finite=True)
+                    return (lambda b: sla.cho_solve(cho, b, check_finite=False)), Kd
+                except np.linalg.LinAlgError:
+                    pass
+                lu = sla.lu_factor(Kff, check_finite=True)
+                if np.any(np.abs(np.diag(lu[0])) <= 1e-14 * np.abs(np.diag(Kff)).max()):
+                    raise np.linalg.LinAlgError("singular") from None
+                return (lambda b: sla.lu_solve(lu, b, check_finite=False)), Kd
+            Kff = K[free][:, free].tocsc()
+            lu = spla.splu(Kff)
+            return lu.solve, K
+        except (np.linalg.LinAlgError, RuntimeError, ValueError) as exc:
+            raise ConvergenceError(
+                f"singular tangent stiffness on the free DOFs ({exc})", step=step,
+                iteration=iteration, residual=residual, load_factor=load_factor,
+            ) from exc
+
+
+def _check_finite(u: np.ndarray, f: np.ndarray, step: int, iteration: int, lam: float) -> None:
+    if not (np.all(np.isfinite(u)) and np.all(np.isfinite(f))):
+        raise ConvergenceError("NaN or inf in the solution", step=step, iteration=iteration,
+                               residual=float("nan"), load_factor=lam)
+
+
+def solve_displacement_control(
+    structure: BarHingeStructure,
+    bc: BoundaryConditions,
+    n_steps: int = 10,
+    *,
+    rtol: float = 1e-9,
+    atol: float = 1e-12,
+    max_iterations: int = 25,
+    adaptive: bool = True,
+    min_step: float = 1e-5,
+    u0: np.ndarray | None = None,
+) -> PathResult:
+    """Newton-Raphson under prescribed displacements, load factor 0 -> 1.
+
+    Parameters
+    ----------
+    n_steps : int
+        Number of equal steps tried first.  With ``adaptive`` a step that does
+        not converge is halved (down to ``min_step``); after easy steps the step
+        grows again, but never past the next multiple of ``1 / n_steps`` so that
+        the output contains every requested point.
+    rtol, atol : float
+        Convergence when the out-of-balance force on the free DOFs satisfies
+        ``|r_free| <= rtol * max(|f_int|, |f_ext|) + atol`` [N], with ``f_int``
+        over all DOFs (reactions included).
+    """
+    if n_steps < 1:
+        raise ValueError(f"n_steps must be >= 1, got {n_steps}")
+    n = structure.n_dofs
+    free = bc.free(n)
+    pres = bc.prescribed
+    solver = _FreeSolver(free, n)
+    f_ext_ref = np.zeros(n) if bc.load is None else np.asarray(bc.load, dtype=float)
+    u = np.zeros(n) if u0 is None else np.array(u0, dtype=float)
+    f, K = structure.force_and_stiffness(u)
+    lam = 0.0
+    out_lam, out_u, out_f, out_it, out_res = [0.0], [u.copy()], [f.copy()], [0], [0.0]
+    targets = np.linspace(0.0, 1.0, n_steps + 1)[1:]
+    dlam = 1.0 / n_steps
+    step = 0
+    length_scale = max(np.abs(structure.nodes).max(), 1e-12)
+    for target in targets:
+        while lam < target - 1e-14:
+            step += 1
+            trial = min(lam + dlam, target)
+            ok, u_new, f_new, K_new, its, res = _newton_step(
+                structure, solver, u, f, K, lam, trial, pres, bc.prescribed_values, f_ext_ref,
+                free, rtol, atol, max_iterations, step, length_scale,
+            )
+            if not ok:
+                if not adaptive or dlam <= min_step:
+                    raise ConvergenceError(
+                        "Newton iteration did not converge", step=step, iteration=its,
+                        residual=res, load_factor=lam,
+                    )
+                dlam *= 0.5
+                continue
+            u, f, K, lam = u_new, f_new, K_new, trial
+            if adaptive and its <= 4:
+                dlam = min(dlam * 1.5, 1.0 / n_steps)
+            if abs(lam - target) < 1e-14 or not adaptive:
+                lam = target if abs(lam - target) < 1e-14 else lam
+        out_lam.append(lam)
+        out_u.append(u.copy())
+        out_f.append(f.copy())
+        out_it.append(its)
+        out_res.append(res)
+    return PathResult(np.array(out_lam), np.array(out_u), np.array(out_f),
+                      np.array(out_it), np.array(out_res))
+
+
+def _newton_step(structure, solver, u, f, K, lam, lam_new, pres, pres_vals, f_ext_ref, free,
+                 rtol, atol, max_iterations, step, length_scale):
+    """One load step; returns (converged, u, f, K, iterations, residual)."""
+    u = u.copy()
+    du_p = (lam_new - lam) * pres_vals
+    # tangent predictor: free DOFs follow the prescribed increment linearly
+    solve, Kd = solver.factor(K, step, 0, 0.0, lam)
+    if len(pres):
+        if solver.dense:
+            coupling = Kd[np.ix_(free, pres)] @ du_p
+        else:
+            coupling = K[free][:, pres] @ du_p
+        rhs = (lam_new - lam) * f_ext_ref[free] - coupling
+        u[pres] += du_p
+    else:
+        rhs = (lam_new - lam) * f_ext_ref[free] + (lam * f_ext_ref - f)[free]
+    u[free] += solve(rhs)
+    res = np.inf
+    for it in range(max_iterations + 1):
+        f, K = structure.force_and_stiffness(u)
+        _check_finite(u, f, step, it, lam)
+        r = lam_new * f_ext_ref[free] - f[free]
+        res = float(np.linalg.norm(r))
+        scale = max(np.linalg.norm(f), np.linalg.norm(lam_new * f_ext_ref))
+        if res <= rtol * scale + atol:
+            return True, u, f, K, it, res
+        if it == max_iterations:
+            break
+        solve, _ = solver.factor(K, step, it, res, lam)
+        du = solve(r)
+        if not np.all(np.isfinite(du)) or np.linalg.norm(du) > 10.0 * length_scale:
+            return False, u, f, K, it, res
+        u[free] += du
+    return False, u, f, K, max_iterations, res
+
+
+def solve_mgdc(
+    structure: BarHingeStructure,
+    bc: BoundaryConditions,
+    initial_load_factor: float,
+    *,
+    stop: Callable[[np.ndarray, float], bool],
+    max_steps: int = 500,
+    rtol: float = 1e-9,
+    atol: float = 1e-12,
+    max_iterations: int = 30,
+    min_scale: float = 1.0 / 64.0,
+    u0: np.ndarray | None = None,
+) -> PathResult:
+    """Modified generalized displacement control under the proportional load ``lam * bc.load``.
+
+    Parameters
+    ----------
+    initial_load_factor : float
+        Load factor increment of the first step; later steps scale it by the
+        generalized stiffness parameter so that they stay about as long in
+        displacement, and change sign after a limit point.
+    stop : callable ``(u, lam) -> bool``
+        Called after each converged step; the path ends when it returns True.
+    max_steps : int
+        The solver raises :class:`ConvergenceError` if ``stop`` has not fired by then.
+    min_scale : float
+        A step that does not converge is retried with half the increment, down to
+        ``min_scale`` times the nominal one.
+    """
+    if bc.load is None or not np.any(bc.load):
+        raise ValueError("solve_mgdc needs a nonzero reference load (bc.load)")
+    if len(bc.prescribed) and np.any(bc.prescribed_values):
+        raise ValueError("solve_mgdc supports fixed supports only, not prescribed values")
+    n = structure.n_dofs
+    free = bc.free(n)
+    solver = _FreeSolver(free, n)
+    F = np.asarray(bc.load, dtype=float)[free]
+    u = np.zeros(n) if u0 is None else np.array(u0, dtype=float)
+    lam = 0.0
+    f, K = structure.force_and_stiffness(u)
+    out_lam, out_u, out_f, out_it, out_res = [0.0], [u.copy()], [f.copy()], [0], [0.0]
+    length_scale = max(np.abs(structure.nodes).max(), 1e-12)
+    sign = 1.0
+    gsp_num = None  # du_I of the first step, squared
+    du_I_prev = None
+    for step in range(1, max_steps + 1):
+        scale = 1.0
+        while True:
+            ok, data = _mgdc_step(structure, solver, u, lam, f, K, F, free, initial_load_factor,
+                                  scale, sign, gsp_num, du_I_prev, rtol, atol, max_iterations,
+                                  step, length_scale)
+            if ok:
+                break
+            scale *= 0.5
+            if scale < min_scale:
+                raise ConvergenceError(
+                    "generalized displacement control did not converge", step=step,
+                    iteration=data["iterations"], residual=data["residual"], load_factor=lam,
+                )
+        u, lam, f, K = data["u"], data["lam"], data["f"], data["K"]
+        sign, du_I_prev = data["sign"], data["du_I"]
+        if gsp_num is None:
+            gsp_num = data["gsp_num"]
+        out_lam.append(lam)
+        out_u.append(u.copy())
+        out_f.append(f.copy())
+        out_it.append(data["iterations"])
+        out_res.append(data["residual"])
+        if stop(u, lam):
+            return PathResult(np.array(out_lam), np.array(out_u), np.array(out_f),
+                              np.array(out_it), np.array(out_res))
+    raise ConvergenceError(f"path did not reach its end within max_steps = {max_steps}",
+                           step=max_steps, iteration=0, residual=0.0, load_factor=lam)
+
+
+def _mgdc_step(structure, solver, u, lam, f, K, F, free, dlam0, scale, sign, gsp_num,
+               du_I_prev, rtol, atol, max_iterations, step, length_scale):
+    u = u.copy()
+    res = np.inf
+    solve, _ = solver.factor(K, step, 1, 0.0, lam)
+    du_I = solve(F)
+    if gsp_num is None:
+        gsp_num_here = float(du_I @ du_I)
+        dl = dlam0 * scale
+    else:
+        gsp_num_here = gsp_num
+        sign = sign * np.sign(du_I_prev @ du_I) if du_I_prev is not None else sign
+        gsp = gsp_num / float(du_I @ du_I)
+        dl = sign * dlam0 * scale * np.sqrt(abs(gsp))
+    du_first = du_I.copy()
+    r = lam * F - f[free]
+    du_II = solve(r)
+    du = dl * du_I + du_II
+    u[free] += du
+    lam_new = lam + dl
+    for it in range(1, max_iterations + 1):
+        f_new, K_new = structure.force_and_stiffness(u)
+        _check_finite(u, f_new, step, it, lam)
+        r = lam_new * F - f_new[free]
+        res = float(np.linalg.norm(r))
+        scale_f = max(np.linalg.norm(f_new), abs(lam_new) * np.linalg.norm(F))
+        if res <= rtol * scale_f + atol:
+            return True, {"u": u, "lam": lam_new, "f": f_new, "K": K_new, "sign": sign,
+                          "du_I": du_first, "gsp_num": gsp_num_here, "iterations": it,
+                          "residual": res}
+        solve, _ = solver.factor(K_new, step, it, res, lam)
+        du_I = solve(F)
+        du_II = solve(r)
+        denom = float(du_first @ du_I)
+        if denom == 0.0 or not np.isfinite(denom):
+            break
+        dl = -float(du_first @ du_II) / denom
+        du = dl * du_I + du_II
+        if not np.all(np.isfinite(du)) or np.linalg.norm(du) > 10.0 * length_scale:
+            break
+        u[free] += du
+        lam_new += dl
+    return False, {"iterations": max_iterations, "residual": res}
