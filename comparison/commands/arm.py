@@ -1,0 +1,157 @@
+"""``kresling arm``: marker positions of the tendon-driven arm (paper Section 4, Eqs. 6-12).
+
+The number of modules is the length of ``--config`` (base to tip, 0 = joint, 1 = link).
+``--dl`` is the paper's actuation in mm (pull tendon i by dl, release ii and iii by dl/2,
+shared by the joint modules); ``--azimuth`` turns the bending plane.  ``--target X Y Z`` (mm)
+runs the inverse kinematics instead.  ``--plot`` draws all configurations at dl_i = 0, 8 n0,
+14 n0, 20 n0 mm (Fig. 7); ``--vtk`` writes the same shapes as VTK polylines.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+
+from ._common import print_json
+
+NAME = "arm"
+HELP = "forward/inverse kinematics of the tendon-driven Kresling arm (lengths in mm)"
+
+
+def add_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--config", default="101",
+                   help="stable states base to tip, 0 = joint, 1 = link (default 101)")
+    p.add_argument("--dl", type=float, default=0.0,
+                   help="total pull of tendon i [mm] (ii, iii released by dl/2; default 0)")
+    p.add_argument("--azimuth", type=float, default=0.0,
+                   help="bending azimuth [deg] (0 = towards tendon i, the paper's)")
+    p.add_argument("--target", type=float, nargs=3, metavar=("X", "Y", "Z"),
+                   help="inverse kinematics: target tip position [mm]")
+    p.add_argument("--N", type=int, default=10, help="number of polygon sides (default 10)")
+    p.add_argument("--lam", type=float, default=0.9, help="angle ratio lambda (default 0.9)")
+    p.add_argument("--L0", type=float, default=15.0,
+                   help="contracted cell length L_(0) [mm] (default 15)")
+    p.add_argument("--R", type=float, default=30.0, help="polygon radius [mm] (default 30)")
+    p.add_argument("--d", type=float, default=32.0,
+                   help="tendon distance from the axis [mm] (default 32)")
+    p.add_argument("--rest-length", type=float, default=None,
+                   help="tendon length of a straight joint module [mm] (default 2 L0)")
+    p.add_argument("--json", action="store_true", help="print JSON")
+    p.add_argument("--plot", metavar="OUT", help="write the Fig. 7 figure (png, pdf, svg)")
+    p.add_argument("--vtk", metavar="OUT.vtk", help="write the Fig. 7 shapes as VTK polylines")
+
+
+def _arm_from_args(args: argparse.Namespace):
+    from bar_hinge.arm import TendonArm
+    from bar_hinge.design import KreslingDesign
+
+    config = str(args.config).strip().strip("()")
+    if not config or any(ch not in "01" for ch in config):
+        raise ValueError(f"--config must be a non-empty string of digits 0 (joint) or 1 (link), "
+                         f"base to tip, got {args.config!r}")
+    if not math.isfinite(args.d) or args.d <= 0.0:
+        raise ValueError(f"--d must be a tendon distance > 0 mm, got {args.d}")
+    rest = args.rest_length
+    if rest is not None and (not math.isfinite(rest) or rest <= 0.0):
+        raise ValueError(f"--rest-length must be > 0 mm, got {rest}")
+    design = KreslingDesign.from_mm(args.N, args.R, args.L0, args.lam)
+    arm = TendonArm(design, n_modules=len(config), tendon_radius=args.d * 1e-3,
+                    joint_rest_length=None if rest is None else rest * 1e-3)
+    return arm, config
+
+
+def _check_dl(arm, config: str, dl_mm: float, azimuth: float) -> None:
+    from bar_hinge.arm import actuation_range
+
+    if not math.isfinite(dl_mm):
+        raise ValueError(f"--dl must be a finite length in mm, got {dl_mm}")
+    if config.count("0") == 0:
+        if dl_mm != 0.0:
+            raise ValueError(f"--dl must be 0 for configuration {config}: it has no joint module "
+                             f"and is immobile, got {dl_mm:g} mm")
+        return
+    lo, hi = (v * 1e3 for v in actuation_range(arm, config, azimuth))
+    if not lo < dl_mm < hi:
+        raise ValueError(f"--dl = {dl_mm:g} mm gives a non-physical tendon length in "
+                         f"configuration {config}: valid range {lo:.6g} < dl < {hi:.6g} mm")
+
+
+def _write_outputs(args: argparse.Namespace, arm) -> dict:
+    written = {}
+    if args.vtk:
+        from pathlib import Path
+
+        if Path(args.vtk).suffix.lower() != ".vtk":
+            raise ValueError(f"--vtk must name a .vtk file, got {args.vtk!r}")
+    if args.plot:
+        from pathlib import Path
+
+        if Path(args.plot).suffix.lower() not in (".png", ".pdf", ".svg"):
+            raise ValueError(f"--plot must name a .png, .pdf or .svg file, got {args.plot!r}")
+        from comparison.arm_figures import plot_arm_configurations
+
+        written["plot"] = str(plot_arm_configurations(args.plot, arm))
+    if args.vtk:
+        from comparison.arm_figures import fig7_shapes, write_arm_vtk
+
+        written["vtk"] = str(write_arm_vtk(args.vtk, fig7_shapes(arm)))
+    return written
+
+
+def run(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from bar_hinge.arm import forward_kinematics, inverse_kinematics
+
+    arm, config = _arm_from_args(args)
+    azimuth = math.radians(args.azimuth)
+    if not math.isfinite(azimuth):
+        raise ValueError(f"--azimuth must be a finite angle in degrees, got {args.azimuth}")
+    payload: dict = {}
+    if args.target is not None:
+        target = np.array(args.target) * 1e-3
+        if not np.all(np.isfinite(target)):
+            raise ValueError(f"--target must be a finite point in mm, got {args.target}")
+        ik = inverse_kinematics(arm, target)
+        pose = forward_kinematics(arm, ik.configuration, ik.dl, ik.azimuth)
+        payload.update({
+            "target_mm": [float(v) for v in args.target],
+            "reachable": ik.reachable,
+            "distance_mm": ik.distance * 1e3,
+            "tip_mm": [float(v) for v in ik.tip * 1e3],
+            "azimuth_deg": math.degrees(ik.azimuth),
+            "tendon_displacements_mm": [float(v) for v in ik.tendon_displacements * 1e3],
+        })
+        config, dl_mm = ik.configuration, ik.dl * 1e3
+    else:
+        _check_dl(arm, config, args.dl, azimuth)
+        dl_mm = float(args.dl)
+        pose = forward_kinematics(arm, config, dl_mm * 1e-3, azimuth)
+        payload["azimuth_deg"] = float(args.azimuth)
+    payload.update({
+        "configuration": config,
+        "n0": config.count("0"),
+        "dl_mm": dl_mm,
+        "markers_mm": pose.markers_mm(),
+        "theta_deg": [float(v) for v in np.degrees(pose.joints.theta)],
+        "d_mm": arm.tendon_radius * 1e3,
+        "link_length_mm": arm.link_length * 1e3,
+        "joint_rest_length_mm": arm.joint_rest_length * 1e3,
+    })
+    payload.update({f"{k}_file": v for k, v in _write_outputs(args, arm).items()})
+    if args.json:
+        print_json(payload)
+        return 0
+    if args.target is not None:
+        state = "reached" if payload["reachable"] else "not reachable, nearest point"
+        print(f"target {payload['target_mm']} mm: {state} with ({config}), dl = {dl_mm:.6g} mm, "
+              f"azimuth = {payload['azimuth_deg']:.3f} deg, distance = "
+              f"{payload['distance_mm']:.3g} mm")
+    print(f"arm ({config}), n0 = {payload['n0']}, dl = {dl_mm:.6g} mm, "
+          f"L1 = {payload['link_length_mm']:.3f} mm, d = {payload['d_mm']:g} mm")
+    for label, p in payload["markers_mm"].items():
+        print(f"  {label}: x = {p[0]:9.3f}  y = {p[1]:9.3f}  z = {p[2]:9.3f} mm")
+    for key in ("plot_file", "vtk_file"):
+        if key in payload:
+            print(f"  wrote {payload[key]}")
+    return 0
