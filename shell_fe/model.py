@@ -1,0 +1,452 @@
+"""The linear faceted shell: forms, assembly and a direct solve.
+
+Kinematics (per flat triangle, frame ``e1, e2, e3`` of :mod:`shell_fe.frames`,
+``P = [e1 e2]`` the 3x2 tangent projector, unknowns in the global frame):
+
+* displacement ``u`` (P2, 3 components) and rotation vector ``theta``
+  (Crouzeix-Raviart, 3 components);
+* director increment ``theta x e3 = -beta`` with ``beta = e3 x theta``;
+* membrane strain ``eps = sym(P^T grad(u) P)``;
+* curvature ``kappa = sym(P^T grad(beta) P)``;
+* transverse shear ``gamma = P^T grad(u . e3) - P^T beta``;
+* drilling strain ``eps_d = (P^T grad(u) P)_21 - (P^T grad(u) P)_12) / 2 - theta . e3``
+  (the in-plane rotation of the displacement field minus the normal rotation).
+
+Because the unknowns are global vectors shared by neighbouring triangles, a
+kink (fold) transmits displacement and rotation with no special treatment, and
+edges shared by three or more triangles simply share their degrees of freedom.
+
+Energy density (isotropic, per region ``E, nu, t`` as DG0 fields)::
+
+    N = E t/(1-nu^2) [(1-nu) eps + nu tr(eps) I]
+    M = E t^3/(12 (1-nu^2)) [(1-nu) kappa + nu tr(kappa) I]
+    Q = k_s G t gamma,       k_s = 5/6, G = E / (2 (1 + nu))
+    drilling: alpha_d E t^3 / h^2 eps_d^2,   h the cell diameter
+
+Locking: the P2/CR pair with exactly integrated energies does not lock in
+shear for thin shells (``docs/shell_fe.md``: thin-plate study down to
+t/L = 1e-4 and the benchmarks); membrane locking does not arise on flat facets.
+A one-point shear rule (``shear_quadrature_degree=0``) is *not* used: on P2/CR
+it leaves 9 spurious zero-energy modes.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from .material import ShellMaterial, material_fields
+from .mesh import ShellMesh
+from .spec import Fix, LineLoad, Locator, PointLoad, SurfaceLoad
+
+__all__ = ["ShellOptions", "ShellSolution", "SolverError", "solve_shell"]
+
+
+class SolverError(RuntimeError):
+    """The linear solve failed (singular system, non-finite or inaccurate solution)."""
+
+
+@dataclass(frozen=True)
+class ShellOptions:
+    """Discretization and solver options.
+
+    Parameters
+    ----------
+    rotation_element : {"CR", "P2"}
+        Rotation space (Crouzeix-Raviart by default).
+    shear_quadrature_degree : int
+        Quadrature degree of the transverse shear energy (2: exact; lower
+        degrees leave spurious zero-energy modes on P2/CR).
+    drilling_factor : float
+        ``alpha_d`` of the drilling penalty ``alpha_d E t^3 / h^2``.
+    shear_correction : float
+        ``k_s`` (5/6).
+    solver : str
+        PETSc LU factorization package ("mumps", "superlu_dist" or "petsc").
+    residual_tol : float
+        Largest accepted normwise backward error
+        ``|A x - b| / (|A| |x| + |b|)`` (infinity norms) of the solve.
+    """
+
+    rotation_element: str = "CR"
+    shear_quadrature_degree: int = 2
+    drilling_factor: float = 1.0
+    shear_correction: float = 5.0 / 6.0
+    solver: str = "mumps"
+    residual_tol: float = 1e-10
+
+
+@dataclass(frozen=True, eq=False)
+class ShellSolution:
+    """Result of :func:`solve_shell`.
+
+    Attributes
+    ----------
+    u, theta : dolfinx.fem.Function
+        Displacement [m] (P2) and rotation vector [rad] (collapsed spaces).
+    strain_energy : float
+        Total strain energy [J].
+    cell_energy : (n_local_cells,) array
+        Strain energy of every owned cell [J] (local to this rank).
+    n_dofs : int
+        Number of unknowns (global, Dirichlet dofs included).
+    assemble_time, solve_time : float
+        Wall time of assembly and of factorization + solve [s].
+    shell_mesh : ShellMesh
+    """
+
+    u: object
+    theta: object
+    strain_energy: float
+    cell_energy: np.ndarray
+    n_dofs: int
+    assemble_time: float
+    solve_time: float
+    shell_mesh: ShellMesh
+
+    def energy_by_region(self) -> dict[int, float]:
+        """Strain energy per region tag [J] (summed over ranks)."""
+        mt = self.shell_mesh.cell_tags
+        n = len(self.cell_energy)
+        tags = np.zeros(n, dtype=np.int64)
+        tags[mt.indices] = mt.values
+        local = {int(k): float(self.cell_energy[tags == k].sum()) for k in np.unique(tags)}
+        comm = self.shell_mesh.mesh.comm
+        out: dict[int, float] = {}
+        for part in comm.allgather(local):
+            for k, v in part.items():
+                out[k] = out.get(k, 0.0) + v
+        return dict(sorted(out.items()))
+
+    def displacement_at(self, point: Sequence[float], tol: float = 1e-6) -> np.ndarray:
+        """Displacement [m] at the mesh node nearest ``point`` (error if farther than tol)."""
+        return _nodal_value(self.u, point, tol)
+
+    def rotation_at(self, point: Sequence[float], tol: float = 1e-6) -> np.ndarray:
+        """Rotation vector [rad] at the rotation node (edge midpoint for CR) nearest ``point``."""
+        return _nodal_value(self.theta, point, tol)
+
+
+def _nodal_value(f, point, tol) -> np.ndarray:
+    V = f.function_space
+    comm = V.mesh.comm
+    n_owned = V.dofmap.index_map.size_local
+    xs = V.tabulate_dof_coordinates()[:n_owned]
+    bs = V.dofmap.index_map_bs
+    p = np.asarray(point, dtype=float)
+    if n_owned:
+        d = np.linalg.norm(xs - p, axis=1)
+        i = int(np.argmin(d))
+        best = (float(d[i]), comm.rank, f.x.array[i * bs:(i + 1) * bs].copy())
+    else:
+        best = (np.inf, comm.rank, None)
+    dist, _, value = min(comm.allgather(best), key=lambda t: (t[0], t[1]))
+    if not dist <= tol:
+        raise ValueError(f"no node within {tol} m of {tuple(p)} (nearest at {dist} m)")
+    return np.asarray(value)
+
+
+def _entities(shell_mesh: ShellMesh, where: Locator) -> np.ndarray:
+    import dolfinx_solver  # noqa: F401
+    from dolfinx import mesh as dmesh
+
+    msh = shell_mesh.mesh
+    if where.regions is not None:
+        tags = [shell_mesh.tag(r) for r in where.regions]
+        mt = shell_mesh.cell_tags
+        return np.sort(mt.indices[np.isin(mt.values, tags)]).astype(np.int32)
+    return dmesh.locate_entities(msh, where.dim, where.marker)
+
+
+def _global_count(comm, n: int) -> int:
+    from mpi4py import MPI
+
+    return comm.allreduce(int(n), op=MPI.SUM)
+
+
+def _forms(V, shell_mesh, fields, frame, options: ShellOptions):
+    import ufl
+
+    msh = shell_mesh.mesh
+    E, nu, t = fields
+    e1, e2, e3 = frame
+    P = ufl.as_matrix([[e1[i], e2[i]] for i in range(3)])
+    G = E / (2 * (1 + nu))
+    h = ufl.CellDiameter(msh)
+    Et = E * t / (1 - nu**2)
+    D = E * t**3 / (12 * (1 - nu**2))
+    kd = options.drilling_factor * E * t**3 / h**2
+    I2 = ufl.Identity(2)
+
+    def strains(w):
+        u, theta = ufl.split(w)
+        gu = ufl.dot(P.T, ufl.dot(ufl.grad(u), P))
+        beta = ufl.cross(e3, theta)
+        eps = ufl.sym(gu)
+        kappa = ufl.sym(ufl.dot(P.T, ufl.dot(ufl.grad(beta), P)))
+        gamma = ufl.dot(ufl.grad(ufl.dot(u, e3)), P) - ufl.dot(P.T, beta)
+        drill = 0.5 * (gu[1, 0] - gu[0, 1]) - ufl.dot(theta, e3)
+        return eps, kappa, gamma, drill
+
+    def plane(k, X):
+        return k * ((1 - nu) * X + nu * ufl.tr(X) * I2)
+
+    dx_full = ufl.dx(metadata={"quadrature_degree": 2})
+    dx_bend = ufl.dx(metadata={"quadrature_degree": 2 if options.rotation_element == "P2"
+                               else 0})
+    dx_shear = ufl.dx(metadata={"quadrature_degree": options.shear_quadrature_degree})
+
+    def energy_terms(wa, wb):
+        ea, ka, ga, da = strains(wa)
+        eb, kb, gb, db = strains(wb)
+        return (ufl.inner(plane(Et, ea), eb) * dx_full
+                + ufl.inner(plane(D, ka), kb) * dx_bend
+                + options.shear_correction * G * t * ufl.dot(ga, gb) * dx_shear
+                + kd * da * db * dx_full)
+
+    return energy_terms
+
+
+def solve_shell(shell_mesh: ShellMesh,
+                materials: ShellMaterial | Mapping[int | str, ShellMaterial],
+                fixes: Iterable[Fix] = (),
+                loads: Iterable[PointLoad | LineLoad | SurfaceLoad] = (),
+                options: ShellOptions | None = None) -> ShellSolution:
+    """Solve the linear shell problem.
+
+    Parameters
+    ----------
+    shell_mesh : ShellMesh
+        From :func:`shell_fe.mesh_from_arrays` (or any DOLFINx triangle mesh in 3D
+        wrapped in a :class:`ShellMesh`).
+    materials : ShellMaterial or mapping
+        One section for the whole mesh, or ``region tag/name -> ShellMaterial``.
+    fixes : iterable of Fix
+        Dirichlet conditions (prescribed displacement or rotation components).
+    loads : iterable of PointLoad, LineLoad, SurfaceLoad
+    options : ShellOptions, optional
+
+    Returns
+    -------
+    ShellSolution
+
+    Raises
+    ------
+    SolverError
+        If the factorization fails or the solution is non-finite or inaccurate
+        (typically: too few supports, a rigid-body mode left free).
+    """
+    import basix.ufl
+    import dolfinx_solver  # noqa: F401
+    import ufl
+    from dolfinx import fem
+    from dolfinx import mesh as dmesh
+    from dolfinx.fem import petsc as fpetsc
+    from petsc4py import PETSc
+
+    options = options or ShellOptions()
+    fixes, loads = tuple(fixes), tuple(loads)
+    msh = shell_mesh.mesh
+    comm = msh.comm
+    tdim = msh.topology.dim
+    for d in (0, 1):
+        msh.topology.create_connectivity(d, tdim)
+    t0 = time.perf_counter()
+
+    cell = msh.basix_cell()
+    Ue = basix.ufl.element("Lagrange", cell, 2, shape=(3,))
+    if options.rotation_element == "CR":
+        Te = basix.ufl.element("CR", cell, 1, shape=(3,))
+    elif options.rotation_element == "P2":
+        Te = basix.ufl.element("Lagrange", cell, 2, shape=(3,))
+    else:
+        raise ValueError(f"rotation_element must be 'CR' or 'P2', got "
+                         f"{options.rotation_element!r}")
+    V = fem.functionspace(msh, basix.ufl.mixed_element([Ue, Te]))
+    fields = material_fields(shell_mesh, materials)
+    from .frames import local_frame
+
+    frame = local_frame(msh)
+    energy_terms = _forms(V, shell_mesh, fields, frame, options)
+    w_trial, w_test = ufl.TrialFunction(V), ufl.TestFunction(V)
+    a = energy_terms(w_trial, w_test)
+
+    # Loads
+    v_u, _ = ufl.split(w_test)
+    zero = fem.Constant(msh, PETSc.ScalarType((0.0, 0.0, 0.0)))
+    L = ufl.dot(zero, v_u) * ufl.dx
+    point_loads = []
+    for load in loads:
+        if isinstance(load, SurfaceLoad):
+            f = fem.Constant(msh, PETSc.ScalarType(tuple(load.force_per_area)))
+            if load.where is None:
+                L += ufl.dot(f, v_u) * ufl.dx
+            else:
+                cells = _entities(shell_mesh, load.where)
+                if _global_count(comm, len(cells)) == 0:
+                    raise ValueError("SurfaceLoad: its locator selects no cell")
+                Q0 = fem.functionspace(msh, ("DG", 0))
+                chi = fem.Function(Q0)
+                chi.x.array[Q0.dofmap.list[cells, 0]] = 1.0
+                chi.x.scatter_forward()
+                L += chi * ufl.dot(f, v_u) * ufl.dx
+        elif isinstance(load, LineLoad):
+            edges = _entities(shell_mesh, load.where)
+            boundary = dmesh.exterior_facet_indices(msh.topology)
+            inner = np.setdiff1d(edges, boundary)
+            if _global_count(comm, len(inner)):
+                raise ValueError("LineLoad: only boundary edges are supported")
+            if _global_count(comm, len(edges)) == 0:
+                raise ValueError("LineLoad: its locator selects no edge")
+            mt = dmesh.meshtags(msh, 1, np.sort(edges).astype(np.int32),
+                                np.ones(len(edges), dtype=np.int32))
+            f = fem.Constant(msh, PETSc.ScalarType(tuple(load.force_per_length)))
+            L += ufl.dot(f, v_u) * ufl.ds(domain=msh, subdomain_data=mt, subdomain_id=1)
+        elif isinstance(load, PointLoad):
+            point_loads.append(load)
+        else:
+            raise TypeError(f"unknown load type {type(load).__name__}")
+
+    # Dirichlet conditions
+    bcs = []
+    for fix in fixes:
+        ents = _entities(shell_mesh, fix.where)
+        field = 0 if fix.field == "u" else 1
+        n_found = 0
+        for c in fix.components:
+            sub = V.sub(field).sub(c)
+            dofs = fem.locate_dofs_topological(sub, fix.where.dim, ents)
+            n_found += len(dofs)
+            bcs.append(fem.dirichletbc(PETSc.ScalarType(fix.value), dofs, sub))
+        if _global_count(comm, n_found) == 0:
+            raise ValueError(f"Fix on {fix.field} {fix.components}: no degree of freedom found "
+                             f"(locator {fix.where})")
+
+    a_form = fem.form(a)
+    L_form = fem.form(L)
+    A = fpetsc.assemble_matrix(a_form, bcs=bcs)
+    A.assemble()
+    b = fpetsc.assemble_vector(L_form)
+    fpetsc.apply_lifting(b, [a_form], bcs=[bcs])
+    b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+    if point_loads:
+        _add_point_loads(V, b, point_loads)
+    fpetsc.set_bc(b, bcs)
+    t1 = time.perf_counter()
+
+    w = fem.Function(V)
+    ksp = PETSc.KSP().create(comm)
+    try:
+        ksp.setOperators(A)
+        ksp.setType("preonly")
+        pc = ksp.getPC()
+        pc.setType("lu")
+        pc.setFactorSolverType(options.solver)
+        if options.solver == "mumps":
+            pc.setFactorSetUpSolverType()
+            F = pc.getFactorMatrix()
+        ksp.setUp()
+        ksp.solve(b, w.x.petsc_vec)
+        reason = ksp.getConvergedReason()
+        r = b.duplicate()
+        dx = b.duplicate()
+        for _ in range(1):  # iterative refinement with the same factors
+            A.mult(w.x.petsc_vec, r)
+            r.aypx(-1.0, b)
+            ksp.solve(r, dx)
+            w.x.petsc_vec.axpy(1.0, dx)
+        A.mult(w.x.petsc_vec, r)
+        r.axpy(-1.0, b)
+        dx.destroy()
+        inf = PETSc.NormType.NORM_INFINITY
+        scale = A.norm(inf) * w.x.petsc_vec.norm(inf) + b.norm(inf)
+        rel = r.norm(inf) / scale if scale > 0 else 0.0
+        null_pivots = F.getMumpsInfog(28) if options.solver == "mumps" else 0
+        r.destroy()
+    finally:
+        ksp.destroy()
+    w.x.scatter_forward()
+    t2 = time.perf_counter()
+    finite = comm.allreduce(bool(np.all(np.isfinite(w.x.array))), op=_land())
+    if reason < 0 or not finite or not rel <= options.residual_tol or null_pivots:
+        A.destroy()
+        b.destroy()
+        raise SolverError(
+            f"shell solve failed: KSP reason {reason}, backward error {rel:.3e} "
+            f"(tol {options.residual_tol:g}), finite {finite}, null pivots {null_pivots}; "
+            "check that the supports remove every rigid-body mode")
+    A.destroy()
+    b.destroy()
+
+    # Energy per cell: 1/2 a(w, w) tested against DG0 indicators
+    Q0 = fem.functionspace(msh, ("DG", 0))
+    q = ufl.TestFunction(Q0)
+    e_form = fem.form(0.5 * _scaled(energy_terms(w, w), q))
+    e_vec = fem.assemble_vector(e_form)
+    e_vec.scatter_reverse(_add_mode())
+    n_local = msh.topology.index_map(tdim).size_local
+    cell_energy = e_vec.array[Q0.dofmap.list[:n_local, 0]].copy()
+    from mpi4py import MPI
+
+    energy = comm.allreduce(float(cell_energy.sum()), op=MPI.SUM)
+    u = w.sub(0).collapse()
+    theta = w.sub(1).collapse()
+    u.name, theta.name = "displacement", "rotation"
+    n_dofs = V.dofmap.index_map.size_global * V.dofmap.index_map_bs
+    return ShellSolution(u=u, theta=theta, strain_energy=energy, cell_energy=cell_energy,
+                         n_dofs=int(n_dofs), assemble_time=t1 - t0, solve_time=t2 - t1,
+                         shell_mesh=shell_mesh)
+
+
+def _scaled(form, q):
+    """Multiply every integrand of ``form`` by ``q`` keeping its measures."""
+    import ufl
+
+    out = None
+    for integral in form.integrals():
+        term = ufl.Form([integral.reconstruct(integrand=integral.integrand() * q)])
+        out = term if out is None else out + term
+    return out
+
+
+def _land():
+    from mpi4py import MPI
+
+    return MPI.LAND
+
+
+def _add_mode():
+    from dolfinx.la import InsertMode
+
+    return InsertMode.add
+
+
+def _add_point_loads(V, b, point_loads: Sequence[PointLoad]) -> None:
+    comm = V.mesh.comm
+    V0, parent = V.sub(0).collapse()
+    parent = np.concatenate([np.asarray(p).ravel() for p in parent])
+    n_owned_blocks = V0.dofmap.index_map.size_local
+    xs = V0.tabulate_dof_coordinates()[:n_owned_blocks]
+    n_owned_parent = V.dofmap.index_map.size_local * V.dofmap.index_map_bs
+    with b.localForm() as bl:
+        arr = bl.array
+        for load in point_loads:
+            p = np.asarray(load.point, dtype=float)
+            if n_owned_blocks:
+                d = np.linalg.norm(xs - p, axis=1)
+                i = int(np.argmin(d))
+                best = (float(d[i]), comm.rank)
+            else:
+                i, best = -1, (np.inf, comm.rank)
+            dist, owner = min(comm.allgather(best))
+            if not dist <= load.tol:
+                raise ValueError(f"PointLoad: no mesh vertex within {load.tol} m of "
+                                 f"{tuple(p)} (nearest at {dist} m)")
+            if comm.rank == owner:
+                for c in range(3):
+                    dof = int(parent[3 * i + c])
+                    assert dof < n_owned_parent
+                    arr[dof] += load.force[c]
