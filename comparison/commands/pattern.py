@@ -1,0 +1,49 @@
+"""``kresling pattern``: the flat crease pattern of one cell as a true-scale SVG (mm)."""
+
+from __future__ import annotations
+
+import argparse
+
+from ._common import add_design_args, design_from_args, print_json
+
+NAME = "pattern"
+HELP = "flat crease pattern of one Kresling cell for a cutting plotter (SVG, mm)"
+
+
+def add_args(p: argparse.ArgumentParser) -> None:
+    add_design_args(p)
+    p.add_argument("--out", type=str, required=True, help="output file (.svg)")
+    p.add_argument("--margin", type=float, default=5.0, help="margin around the drawing [mm]")
+    p.add_argument("--polygon-pieces", type=int, default=2,
+                   help="number of separate end-polygon pieces to draw (0, 1 or 2)")
+    p.add_argument("--json", action="store_true", help="print JSON")
+
+
+def run(args: argparse.Namespace) -> int:
+    from meshes.pattern import write_pattern_svg
+
+    design = design_from_args(args)
+    if not str(args.out).lower().endswith(".svg"):
+        raise ValueError(f"--out must end in .svg, got {args.out!r}")
+    if not args.margin >= 0:
+        raise ValueError(f"--margin must be >= 0 mm, got {args.margin}")
+    if args.polygon_pieces not in (0, 1, 2):
+        raise ValueError(f"--polygon-pieces must be 0, 1 or 2, got {args.polygon_pieces}")
+    pattern = write_pattern_svg(design, args.out, margin_mm=args.margin,
+                                polygon_pieces=args.polygon_pieces)
+    payload = {
+        "out": args.out,
+        "width_mm": pattern.width_mm,
+        "height_mm": pattern.height_mm,
+        "P_mm": design.P * 1e3,
+        "V_mm": design.V * 1e3,
+        "M_mm": design.M * 1e3,
+        "layers": {name: int(len(lines)) for name, lines in pattern.lines.items()},
+    }
+    if args.json:
+        print_json(payload)
+        return 0
+    print(f"wrote {args.out} ({pattern.width_mm:.1f} mm x {pattern.height_mm:.1f} mm): "
+          f"P = {payload['P_mm']:.3f} mm, V = {payload['V_mm']:.3f} mm, "
+          f"M = {payload['M_mm']:.3f} mm")
+    return 0

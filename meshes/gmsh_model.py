@@ -1,0 +1,171 @@
+"""Gmsh model of a :class:`meshes.layout.SurfaceLayout`: geometry, physical groups, size field.
+
+Kept apart from the conversion into arrays (:func:`extract_mesh`), so that a
+caller can also hand the live Gmsh model to a solver reader (``dolfinx.io.gmsh``).
+Entity tags: point ``i + 1`` is layout point ``i`` (bar-hinge node ``i`` for
+``i < n_nodes``), curve ``c + 1`` is layout curve ``c`` and surface ``s + 1`` is
+layout patch ``s``.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+from .layout import SurfaceLayout
+from .regions import (
+    GROUP_CREASE_FACET_POLYGON,
+    GROUP_CREASE_MOUNTAIN,
+    GROUP_CREASE_VALLEY,
+    GROUP_FACET,
+    GROUP_JUNCTION,
+    GROUP_SLIT,
+)
+
+__all__ = ["RawMesh", "add_layout", "extract_mesh", "group_order", "mesh_options"]
+
+_FIXED_GROUPS = (GROUP_FACET, GROUP_CREASE_VALLEY, GROUP_CREASE_MOUNTAIN,
+                 GROUP_CREASE_FACET_POLYGON)
+
+
+class RawMesh(NamedTuple):
+    """Arrays read back from Gmsh.
+
+    Attributes
+    ----------
+    points : (n, 3) array [m]
+    triangles : (m, 3) int array
+    patch : (m,) int array
+        Layout patch (Gmsh surface tag - 1) of each triangle.
+    node_vertex : (n_nodes,) int array
+        Mesh vertex of each bar-hinge node.
+    slit_edges, junction_edges : (k, 2) int arrays
+        Mesh edges on the slit and junction curves.
+    """
+
+    points: np.ndarray
+    triangles: np.ndarray
+    patch: np.ndarray
+    node_vertex: np.ndarray
+    slit_edges: np.ndarray
+    junction_edges: np.ndarray
+
+
+def group_order(layout: SurfaceLayout) -> list[str]:
+    """Physical group names of dimension 2 in tag order (tag = position + 1)."""
+    names = [g for g in _FIXED_GROUPS if any(p.group == g for p in layout.patches)]
+    polygons = sorted({(p.ring, p.group) for p in layout.patches if p.ring >= 0
+                       and p.group not in _FIXED_GROUPS})
+    return names + [g for _, g in polygons]
+
+
+def mesh_options(h: float, h_strip: float) -> dict[str, float]:
+    """Gmsh options of a strip mesh: sizes from the background field only, Frontal-Delaunay."""
+    return {
+        "Mesh.MeshSizeFromPoints": 0,
+        "Mesh.MeshSizeFromCurvature": 0,
+        "Mesh.MeshSizeExtendFromBoundary": 0,
+        "Mesh.MeshSizeMin": h_strip,
+        "Mesh.MeshSizeMax": h,
+        "Mesh.Algorithm": 6,
+        "Mesh.RandomFactor": 1e-9,
+    }
+
+
+def add_layout(gmsh, layout: SurfaceLayout, h: float, h_strip: float, grading: float
+               ) -> dict[str, int]:
+    """Add the layout to the current Gmsh model; returns physical group name -> tag (dim 2).
+
+    Parameters
+    ----------
+    h : float
+        Global element size away from the strips [m].
+    h_strip : float
+        Element size in the strips [m].
+    grading : float
+        Growth of the element size per unit distance from the strips [-].
+    """
+    geo = gmsh.model.geo
+    for i, (x, y, z) in enumerate(layout.points):
+        geo.addPoint(float(x), float(y), float(z), tag=i + 1)
+    lengths = np.linalg.norm(layout.points[layout.curves[:, 1]]
+                             - layout.points[layout.curves[:, 0]], axis=1)
+    for c, (p, q) in enumerate(layout.curves):
+        geo.addLine(int(p) + 1, int(q) + 1, tag=c + 1)
+        # every curve lies in a strip (fold lines, inset lines at w/2, bisectors): uniform
+        # h_strip, set directly (integrating the background field on curves is slow)
+        geo.mesh.setTransfiniteCurve(c + 1, max(2, math.ceil(lengths[c] / h_strip - 1e-9) + 1))
+    for s, patch in enumerate(layout.patches):
+        geo.addCurveLoop(list(patch.loop), tag=s + 1)
+        geo.addPlaneSurface([s + 1], tag=s + 1)
+    geo.synchronize()
+    for s, patch in enumerate(layout.patches):
+        if patch.embedded:
+            gmsh.model.mesh.embed(0, [e + 1 for e in patch.embedded], 2, s + 1)
+
+    tags = {}
+    for tag, name in enumerate(group_order(layout), start=1):
+        surfaces = [s + 1 for s, p in enumerate(layout.patches) if p.group == name]
+        gmsh.model.addPhysicalGroup(2, surfaces, tag=tag, name=name)
+        tags[name] = tag
+    for tag, (name, curves) in enumerate(((GROUP_SLIT, layout.slit_curves),
+                                          (GROUP_JUNCTION, layout.junction_curves)), start=1):
+        if curves:
+            gmsh.model.addPhysicalGroup(1, [c + 1 for c in curves], tag=tag, name=name)
+
+    fold = layout.fold_curves
+    ends = layout.points[layout.curves[fold]]
+    longest = float(np.max(np.linalg.norm(ends[:, 1] - ends[:, 0], axis=1)))
+    field = gmsh.model.mesh.field
+    distance = field.add("Distance")
+    field.setNumbers(distance, "CurvesList", [int(c) + 1 for c in fold])
+    field.setNumber(distance, "Sampling", max(20, math.ceil(4.0 * longest / h_strip) + 1))
+    threshold = field.add("Threshold")
+    half = 0.5 * layout.strip_width
+    field.setNumber(threshold, "InField", distance)
+    field.setNumber(threshold, "SizeMin", h_strip)
+    field.setNumber(threshold, "SizeMax", h)
+    field.setNumber(threshold, "DistMin", half)
+    field.setNumber(threshold, "DistMax", half + max(h - h_strip, 0.0) / grading)
+    field.setAsBackgroundMesh(threshold)
+    return tags
+
+
+def extract_mesh(gmsh, layout: SurfaceLayout) -> RawMesh:
+    """Read the generated 2D mesh of the current model into arrays."""
+    node_tags, coords, _ = gmsh.model.mesh.getNodes()
+    node_tags = np.asarray(node_tags, dtype=np.int64)
+    index = np.full(int(node_tags.max()) + 1, -1, dtype=np.int64)
+    index[node_tags] = np.arange(len(node_tags))
+    points = np.asarray(coords, dtype=float).reshape(-1, 3)
+
+    triangles, patch = [], []
+    for s in range(len(layout.patches)):
+        types, _, nodes = gmsh.model.mesh.getElements(2, s + 1)
+        if list(types) != [2]:
+            raise RuntimeError(f"Gmsh produced element types {list(types)} on surface {s + 1}")
+        tri = index[np.asarray(nodes[0], dtype=np.int64)].reshape(-1, 3)
+        triangles.append(tri)
+        patch.append(np.full(len(tri), s, dtype=np.int64))
+    node_vertex = np.empty(layout.n_nodes, dtype=np.int64)
+    for i in range(layout.n_nodes):
+        tags, _, _ = gmsh.model.mesh.getNodes(0, i + 1)
+        node_vertex[i] = index[int(tags[0])]
+
+    def curve_edges(curves) -> np.ndarray:
+        edges = [np.zeros((0, 2), dtype=np.int64)]
+        for c in curves:
+            _, _, nodes = gmsh.model.mesh.getElements(1, int(c) + 1)
+            edges.append(index[np.asarray(nodes[0], dtype=np.int64)].reshape(-1, 2))
+        return np.concatenate(edges)
+
+    return RawMesh(
+        points=points,
+        triangles=np.concatenate(triangles),
+        patch=np.concatenate(patch),
+        node_vertex=node_vertex,
+        slit_edges=curve_edges(layout.slit_curves),
+        junction_edges=curve_edges(layout.junction_curves),
+    )
