@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from .material import ShellMaterial
 from .mesh import ShellMesh, mesh_from_arrays
-from .model import ShellOptions, ShellSolution, SolverError, solve_shell
+from .model import ShellOptions, ShellSolution, SolverError, solve_shell, strain_energy_of
 from .spec import Fix, LineLoad, Locator, PointLoad, SurfaceLoad, at_point, on_marker, on_regions
 
 __all__ = [
@@ -27,4 +27,5 @@ __all__ = [
     "on_marker",
     "on_regions",
     "solve_shell",
+    "strain_energy_of",
 ]

@@ -35,6 +35,7 @@ __all__ = [
     "SCORDELIS_LO_REFERENCE",
     "cylinder_patch_mesh",
     "pinched_cylinder",
+    "rectangle_mesh",
     "scordelis_lo",
 ]
 
@@ -90,6 +91,20 @@ def cylinder_patch_mesh(R: float, length: float, phi_max: float, nx: int, nphi: 
                 tris += [(a, b, c), (a, c, d)]
             else:
                 tris += [(a, b, d), (b, c, d)]
+    return mesh_from_arrays(pts, np.array(tris), comm=comm)
+
+
+def rectangle_mesh(a: float, b: float, nx: int, ny: int, comm=None) -> ShellMesh:
+    """Flat structured triangles on ``[0, a] x [0, b]`` in the plane ``z = 0`` [m]."""
+    xs, ys = np.linspace(0.0, a, nx + 1), np.linspace(0.0, b, ny + 1)
+    X, Y = np.meshgrid(xs, ys, indexing="ij")
+    pts = np.column_stack([X.ravel(), Y.ravel(), np.zeros(X.size)])
+    idx = np.arange(X.size).reshape(nx + 1, ny + 1)
+    tris = []
+    for i in range(nx):
+        for j in range(ny):
+            p, q, r, s = idx[i, j], idx[i + 1, j], idx[i + 1, j + 1], idx[i, j + 1]
+            tris += [(p, q, r), (p, r, s)] if (i + j) % 2 == 0 else [(p, q, s), (q, r, s)]
     return mesh_from_arrays(pts, np.array(tris), comm=comm)
 
 

@@ -42,7 +42,7 @@ from .material import ShellMaterial, material_fields
 from .mesh import ShellMesh
 from .spec import Fix, LineLoad, Locator, PointLoad, SurfaceLoad
 
-__all__ = ["ShellOptions", "ShellSolution", "SolverError", "solve_shell"]
+__all__ = ["ShellOptions", "ShellSolution", "SolverError", "solve_shell", "strain_energy_of"]
 
 
 class SolverError(RuntimeError):
@@ -252,7 +252,7 @@ def solve_shell(shell_mesh: ShellMesh,
     msh = shell_mesh.mesh
     comm = msh.comm
     tdim = msh.topology.dim
-    for d in (0, 1):
+    for d in (0, 1, 2):
         msh.topology.create_connectivity(d, tdim)
     t0 = time.perf_counter()
 
@@ -348,6 +348,7 @@ def solve_shell(shell_mesh: ShellMesh,
         if options.solver == "mumps":
             pc.setFactorSetUpSolverType()
             F = pc.getFactorMatrix()
+            F.setMumpsIcntl(24, 1)  # null pivot detection (default threshold)
         ksp.setUp()
         ksp.solve(b, w.x.petsc_vec)
         reason = ksp.getConvergedReason()
@@ -450,3 +451,39 @@ def _add_point_loads(V, b, point_loads: Sequence[PointLoad]) -> None:
                     dof = int(parent[3 * i + c])
                     assert dof < n_owned_parent
                     arr[dof] += load.force[c]
+
+
+def strain_energy_of(shell_mesh: ShellMesh,
+                     materials: ShellMaterial | Mapping[int | str, ShellMaterial],
+                     displacement, rotation, options: ShellOptions | None = None) -> float:
+    """Strain energy [J] of given fields (no solve), e.g. to check rigid-body motions.
+
+    Parameters
+    ----------
+    displacement, rotation : callable
+        Vectorized ``x -> (3, n)`` arrays [m] and [rad], interpolated into P2 and
+        the rotation space.
+    """
+    import basix.ufl
+    import dolfinx_solver  # noqa: F401
+    import ufl
+    from dolfinx import fem
+    from mpi4py import MPI
+
+    from .frames import local_frame
+
+    options = options or ShellOptions()
+    msh = shell_mesh.mesh
+    cell = msh.basix_cell()
+    Ue = basix.ufl.element("Lagrange", cell, 2, shape=(3,))
+    Te = basix.ufl.element(options.rotation_element if options.rotation_element == "CR"
+                           else "Lagrange", cell, 1 if options.rotation_element == "CR" else 2,
+                           shape=(3,))
+    V = fem.functionspace(msh, basix.ufl.mixed_element([Ue, Te]))
+    w = fem.Function(V)
+    w.sub(0).interpolate(displacement)
+    w.sub(1).interpolate(rotation)
+    energy_terms = _forms(V, shell_mesh, material_fields(shell_mesh, materials),
+                          local_frame(msh), options)
+    local = fem.assemble_scalar(fem.form(0.5 * energy_terms(w, w)))
+    return msh.comm.allreduce(float(local), op=MPI.SUM)
