@@ -121,10 +121,8 @@ class KreslingDesign:
     def M(self) -> float:
         """Mountain crease length, Eq. 2 [m]."""
         g = self.gamma
-        value = self.P**2 + self.V**2 - 4.0 * self.P * self.R * math.cos(g - self.lam * g) * math.cos(
-            self.lam * g
-        )
-        return math.sqrt(value)
+        cross = 4.0 * self.P * self.R * math.cos(g - self.lam * g) * math.cos(self.lam * g)
+        return math.sqrt(self.P**2 + self.V**2 - cross)
 
     @property
     def theta(self) -> float:
@@ -163,8 +161,8 @@ class KreslingDesign:
         state = _check_state(state)
         if state == 0:
             return self.L0
-        value = self.L0**2 - 4.0 * self.R**2 * math.cos(self.phi) * math.cos(self.alpha(0) + self.phi)
-        return math.sqrt(value)
+        shift = 4.0 * self.R**2 * math.cos(self.phi) * math.cos(self.alpha(0) + self.phi)
+        return math.sqrt(self.L0**2 - shift)
 
     def module_length(self, state: State) -> float:
         """Length of a module (two cells of opposite chirality) at a stable state [m]."""

@@ -174,8 +174,10 @@ def dihedral_gradient_hessian(x: np.ndarray, hinges: np.ndarray) -> tuple[np.nda
     Dm = np.concatenate([Se, Su - Se, -Su, zero], axis=2)
     Dn = np.concatenate([zero, -Sw, Sw - Se, Se], axis=2)
     # g_i = s m / q and g_l = -s n / p: derivatives w.r.t. m (n) and e
-    dgi_dm = (s / q)[:, None, None] * (I3 - (2.0 / q)[:, None, None] * m[:, :, None] * m[:, None, :])
-    dgl_dn = -(s / p)[:, None, None] * (I3 - (2.0 / p)[:, None, None] * n[:, :, None] * n[:, None, :])
+    mm = m[:, :, None] * m[:, None, :]
+    nn = n[:, :, None] * n[:, None, :]
+    dgi_dm = (s / q)[:, None, None] * (I3 - (2.0 / q)[:, None, None] * mm)
+    dgl_dn = -(s / p)[:, None, None] * (I3 - (2.0 / p)[:, None, None] * nn)
     ce_i = m / (s * q)[:, None]
     ce_l = -n / (s * p)[:, None]
     Dgi = dgi_dm @ Dm

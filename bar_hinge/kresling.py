@@ -18,6 +18,9 @@ azimuth ``offset + 2 pi k / N`` the creases are
 
 and the facets are the triangles ``(B_k, B_{k+c}, T_{k+c})`` and ``(B_k, T_{k+c}, T_k)``.
 
+Every hinge is oriented so that its rest angle, measured inside the structure,
+is at most ``pi`` (a flat pair of triangles is ``pi``).
+
 Stiffness categories (paper Section 3.1), see :class:`KreslingStiffness`.
 Hinges with zero stiffness (by default the mountain creases, which are open
 slits) are left out of the structure; their fold lines remain as bars.
@@ -31,6 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .design import DesignError, KreslingDesign
+from .elements import dihedral_angle
 from .structure import BarHingeStructure
 
 __all__ = [
@@ -250,7 +254,7 @@ def build_cells(
         add(hinges, hinge_cat, hinge_k,
             np.stack([Tkc, Bk, Bkc, np.full(N, CB)], 1), 2, stiffness.crease)
         add(hinges, hinge_cat, hinge_k,
-            np.stack([Bk, Tk, Tkc, np.full(N, CT)], 1), 2, stiffness.crease)
+            np.stack([Bk, Tkc, Tk, np.full(N, CT)], 1), 2, stiffness.crease)
         tris.append(np.stack([Bk, Bkc, Tkc], 1))
         tris.append(np.stack([Bk, Tkc, Tk], 1))
         tri_cat.append(np.zeros(2 * N, dtype=np.int64))
@@ -259,11 +263,15 @@ def build_cells(
     def cat(parts, dtype=float):
         return np.concatenate(parts).astype(dtype)
 
+    hinge_array = cat(hinges, np.int64).reshape(-1, 4)
+    # orient every hinge so that its rest angle is the one inside the cell, <= pi
+    reflex = dihedral_angle(nodes, hinge_array) > np.pi + 1e-12
+    hinge_array[reflex] = hinge_array[reflex][:, [0, 2, 1, 3]]
     structure = BarHingeStructure(
         nodes=nodes,
         bars=cat(bars, np.int64),
         axial_rigidity=cat(bar_ea),
-        hinges=cat(hinges, np.int64).reshape(-1, 4),
+        hinges=hinge_array,
         hinge_stiffness=cat(hinge_k),
         bar_category=cat(bar_cat, np.int64),
         hinge_category=cat(hinge_cat, np.int64),

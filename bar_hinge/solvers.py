@@ -18,6 +18,7 @@ Linear solves
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -165,7 +166,9 @@ class _FreeSolver:
                     return (lambda b: sla.cho_solve(cho, b, check_finite=False)), Kd
                 except np.linalg.LinAlgError:
                     pass
-                lu = sla.lu_factor(Kff, check_finite=True)
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore", sla.LinAlgWarning)
+                    lu = sla.lu_factor(Kff, check_finite=True)
                 if np.any(np.abs(np.diag(lu[0])) <= 1e-14 * np.abs(np.diag(Kff)).max()):
                     raise np.linalg.LinAlgError("singular") from None
                 return (lambda b: sla.lu_solve(lu, b, check_finite=False)), Kd
@@ -177,6 +180,12 @@ class _FreeSolver:
                 f"singular tangent stiffness on the free DOFs ({exc})", step=step,
                 iteration=iteration, residual=residual, load_factor=load_factor,
             ) from exc
+
+
+def _default_atol(structure: BarHingeStructure) -> float:
+    """Round-off level of the internal forces [N]."""
+    ea = structure.axial_rigidity.max() if len(structure.axial_rigidity) else 1.0
+    return 1e-12 * float(ea)
 
 
 def _check_finite(u: np.ndarray, f: np.ndarray, step: int, iteration: int, lam: float) -> None:
@@ -191,7 +200,7 @@ def solve_displacement_control(
     n_steps: int = 10,
     *,
     rtol: float = 1e-9,
-    atol: float = 1e-12,
+    atol: float | None = None,
     max_iterations: int = 25,
     adaptive: bool = True,
     min_step: float = 1e-5,
@@ -209,10 +218,12 @@ def solve_displacement_control(
     rtol, atol : float
         Convergence when the out-of-balance force on the free DOFs satisfies
         ``|r_free| <= rtol * max(|f_int|, |f_ext|) + atol`` [N], with ``f_int``
-        over all DOFs (reactions included).
+        over all DOFs (reactions included).  ``atol`` defaults to the round-off
+        level of the bar forces, ``1e-12 * max(EA)`` [N].
     """
     if n_steps < 1:
         raise ValueError(f"n_steps must be >= 1, got {n_steps}")
+    atol = _default_atol(structure) if atol is None else atol
     n = structure.n_dofs
     free = bc.free(n)
     pres = bc.prescribed
@@ -300,7 +311,7 @@ def solve_mgdc(
     stop: Callable[[np.ndarray, float], bool],
     max_steps: int = 500,
     rtol: float = 1e-9,
-    atol: float = 1e-12,
+    atol: float | None = None,
     max_iterations: int = 30,
     min_scale: float = 1.0 / 64.0,
     u0: np.ndarray | None = None,
@@ -325,6 +336,7 @@ def solve_mgdc(
         raise ValueError("solve_mgdc needs a nonzero reference load (bc.load)")
     if len(bc.prescribed) and np.any(bc.prescribed_values):
         raise ValueError("solve_mgdc supports fixed supports only, not prescribed values")
+    atol = _default_atol(structure) if atol is None else atol
     n = structure.n_dofs
     free = bc.free(n)
     solver = _FreeSolver(free, n)

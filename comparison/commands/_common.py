@@ -38,3 +38,35 @@ def finite_json(value: Any) -> Any:
 def print_json(payload: dict) -> None:
     json.dump(finite_json(payload), sys.stdout, indent=2, allow_nan=False)
     sys.stdout.write("\n")
+
+
+def add_stiffness_args(p: argparse.ArgumentParser) -> None:
+    """Overrides of the paper's stiffness categories (Section 3.1)."""
+    g = p.add_argument_group("bar-hinge stiffness (paper Section 3.1 defaults)")
+    g.add_argument("--kf", type=float, default=0.047,
+                   help="crease stiffness per unit length k_c^f [N/rad] (default 0.047)")
+    g.add_argument("--polygon-factor", type=float, default=10.0,
+                   help="end/middle polygon bending stiffness over k_c^f (default 10)")
+    g.add_argument("--mountain-factor", type=float, default=0.0,
+                   help="mountain crease stiffness over k_c^f (default 0: open slits)")
+    g.add_argument("--bar-factor", type=float, default=1e5,
+                   help="bar axial rigidity over k_c^f (default 1e5)")
+    g.add_argument("--mountain-bar-factor", type=float, default=1e3,
+                   help="mountain bar axial rigidity over k_c^f (default 1e3)")
+
+
+def stiffness_from_args(args: argparse.Namespace):
+    from bar_hinge.kresling import KreslingStiffness
+
+    return KreslingStiffness(
+        crease=args.kf, polygon_factor=args.polygon_factor,
+        mountain_factor=args.mountain_factor, bar_factor=args.bar_factor,
+        mountain_bar_factor=args.mountain_bar_factor,
+    )
+
+
+def positive_mm(name: str, value: float) -> float:
+    """Check a length given in mm on the command line and return it in m."""
+    if not (math.isfinite(value) and value > 0):
+        raise ValueError(f"{name} must be > 0 mm, got {value}")
+    return value * 1e-3

@@ -1,0 +1,91 @@
+"""``kresling bend``: the three-point bend of a two-module assembly (paper Eq. 6)."""
+
+from __future__ import annotations
+
+import argparse
+
+from ._common import (
+    add_design_args,
+    add_stiffness_args,
+    design_from_args,
+    positive_mm,
+    print_json,
+    stiffness_from_args,
+)
+
+NAME = "bend"
+HELP = "three-point bend of two modules at one state; K_B in N m/rad"
+
+
+def add_args(p: argparse.ArgumentParser) -> None:
+    add_design_args(p)
+    p.add_argument("--state", type=int, choices=(0, 1), required=True,
+                   help="stable state of both modules: 0 contracted, 1 extended")
+    p.add_argument("--model", choices=("bar-hinge", "shell-fe"), default="bar-hinge",
+                   help="model (default bar-hinge)")
+    p.add_argument("--y-max", type=float, default=5.0,
+                   help="final mid-span deflection [mm] (default 5)")
+    p.add_argument("--steps", type=int, default=10, help="displacement steps (default 10)")
+    p.add_argument("--modules", type=int, default=2, help="modules in the assembly (default 2)")
+    p.add_argument("--support", choices=("axis", "ring"), default="axis",
+                   help="end supports: pins at the polygon centres (default) or whole rings")
+    p.add_argument("--axial", choices=("free", "fixed"), default="free",
+                   help="whether the roller end slides axially (default free)")
+    p.add_argument("--h", type=float, default=None, help="shell-fe: mesh size [mm]")
+    p.add_argument("--strip-width", type=float, default=1.0,
+                   help="shell-fe: crease strip width [mm] (default 1)")
+    add_stiffness_args(p)
+    p.add_argument("--json", action="store_true", help="print JSON")
+
+
+def run(args: argparse.Namespace) -> int:
+    if args.model == "shell-fe":
+        try:
+            from ._bend_fe import run_shell_fe
+        except ModuleNotFoundError as exc:
+            if exc.name != "comparison.commands._bend_fe":
+                raise
+            raise ValueError("--model shell-fe is not available in this version") from None
+        return run_shell_fe(args)
+    from bar_hinge.bend import three_point_bend
+
+    if args.steps < 1:
+        raise ValueError(f"--steps must be >= 1, got {args.steps}")
+    design = design_from_args(args)
+    result = three_point_bend(
+        design, args.state, n_modules=args.modules, stiffness=stiffness_from_args(args),
+        y_max=positive_mm("--y-max", args.y_max), n_steps=args.steps, axial=args.axial,
+        support=args.support,
+    )
+    payload = bend_payload(result)
+    if args.json:
+        print_json(payload)
+        return 0
+    print(f"bar-hinge three-point bend, N={design.N}, lam={design.lam}, L0={args.L0} mm, "
+          f"state ({args.state}), L = {payload['L_mm']:.2f} mm")
+    print(f"  K_B (moment-angle slope) = {payload['K_B_Nm_per_rad']:.4g} N m/rad")
+    print(f"  K_B tangent (y -> 0)     = {payload['K_B_tangent_Nm_per_rad']:.4g} N m/rad")
+    print(f"  K_B secant at {args.y_max:g} mm     = {payload['K_B_secant_Nm_per_rad']:.4g} N m/rad")
+    print(f"  F at {args.y_max:g} mm = {payload['F_N'][-1]:.4g} N; {payload['iterations']} "
+          f"Newton iterations, {payload['runtime_s'] * 1e3:.1f} ms")
+    return 0
+
+
+def bend_payload(result) -> dict:
+    """The JSON contract of ``kresling bend --model bar-hinge``."""
+    return {
+        "model": "bar-hinge",
+        "state": result.state,
+        "K_B_Nm_per_rad": result.K_B,
+        "K_B_tangent_Nm_per_rad": result.K_B_tangent,
+        "K_B_secant_Nm_per_rad": result.K_B_secant,
+        "K_B_definition": "least-squares slope through the origin of M = F L against "
+                          "phi = atan(y/L) over the whole curve",
+        "L_mm": result.module_length * 1e3,
+        "y_mm": (result.y * 1e3).tolist(),
+        "F_N": result.force.tolist(),
+        "M_Nm": result.moment.tolist(),
+        "angle_rad": result.angle.tolist(),
+        "iterations": result.iterations,
+        "runtime_s": result.runtime,
+    }

@@ -1,0 +1,64 @@
+"""``kresling snap``: axial snap-through of one module from state (1) toward (0)."""
+
+from __future__ import annotations
+
+import argparse
+
+from ._common import (
+    add_design_args,
+    add_stiffness_args,
+    design_from_args,
+    print_json,
+    stiffness_from_args,
+)
+
+NAME = "snap"
+HELP = "axial snap-through force of a module (state 1 -> 0); forces in N"
+
+
+def add_args(p: argparse.ArgumentParser) -> None:
+    add_design_args(p)
+    p.add_argument("--steps", type=int, default=40,
+                   help="approximate number of path steps (default 40)")
+    p.add_argument("--stroke-fraction", type=float, default=1.0,
+                   help="stop at this fraction of L_(1) - L_(0) (default 1)")
+    add_stiffness_args(p)
+    p.add_argument("--json", action="store_true", help="print JSON")
+
+
+def run(args: argparse.Namespace) -> int:
+    from bar_hinge.snap import axial_snap_through
+
+    design = design_from_args(args)
+    result = axial_snap_through(
+        design, stiffness=stiffness_from_args(args), stroke_fraction=args.stroke_fraction,
+        n_target_steps=args.steps,
+    )
+    payload = snap_payload(result)
+    if args.json:
+        print_json(payload)
+        return 0
+    print(f"bar-hinge axial snap-through, N={design.N}, lam={design.lam}, L0={args.L0} mm")
+    print(f"  F_snap = {payload['F_snap_N']:.4g} N at u = {payload['u_snap_mm']:.2f} mm "
+          f"(stroke {payload['stroke_mm']:.2f} mm)")
+    print(f"  smallest force after the peak {payload['F_min_N']:.4g} N: "
+          f"{'bistable' if payload['bistable'] else 'not bistable in this model'}")
+    print(f"  {payload['steps']} steps, {payload['iterations']} iterations, "
+          f"{payload['runtime_s'] * 1e3:.1f} ms")
+    return 0
+
+
+def snap_payload(result) -> dict:
+    """The JSON contract of ``kresling snap``."""
+    return {
+        "F_snap_N": result.F_snap,
+        "u_snap_mm": result.u_snap * 1e3,
+        "stroke_mm": result.stroke * 1e3,
+        "F_min_N": result.F_min,
+        "bistable": result.bistable,
+        "u_mm": (result.u * 1e3).tolist(),
+        "F_N": result.force.tolist(),
+        "steps": result.steps,
+        "iterations": result.iterations,
+        "runtime_s": result.runtime,
+    }
