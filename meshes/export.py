@@ -1,8 +1,9 @@
 """Export of surface meshes and bar-hinge structures to VTK/XDMF files (via meshio).
 
 The file format is chosen from the extension: ``.vtu`` (VTK XML), ``.vtk`` (legacy
-VTK), ``.xdmf`` (XDMF with the data inline as XML, no HDF5 needed) and, for
-surface meshes, ``.msh`` (Gmsh 2.2 with the physical groups).
+binary VTK) and, for surface meshes, ``.xdmf`` (XDMF 3 with the data inline as XML,
+so that no HDF5 library is needed; readable by ParaView/VTK and by meshio when
+h5py is installed) and ``.msh`` (Gmsh 2.2 with the physical groups).
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ __all__ = [
     "bar_hinge_to_meshio",
     "check_extension",
     "mesh_to_meshio",
+    "read_xdmf",
     "write_bar_hinge",
     "write_mesh",
 ]
@@ -28,7 +30,7 @@ __all__ = [
 #: Extensions of :func:`write_mesh`.
 MESH_EXTENSIONS = (".vtu", ".vtk", ".xdmf", ".msh")
 #: Extensions of :func:`write_bar_hinge`.
-BAR_HINGE_EXTENSIONS = (".vtu", ".vtk", ".xdmf")
+BAR_HINGE_EXTENSIONS = (".vtu", ".vtk")
 #: Cell data arrays of an exported surface mesh.
 MESH_CELL_DATA = ("region", "group", "ring", "cell", "facet")
 #: ``kind`` codes of the cells of an exported bar-hinge structure.
@@ -62,13 +64,13 @@ def write_mesh(mesh: KreslingMesh, path: str | Path) -> Path:
     ext = check_extension(path, MESH_EXTENSIONS)
     m = mesh_to_meshio(mesh)
     if ext == ".xdmf":
-        meshio.xdmf.write(path, m, data_format="XML")
+        _write_xdmf(path, mesh)
     elif ext == ".msh":
         group = m.cell_data["group"][0]
         m.cell_data = {"gmsh:physical": [group], "gmsh:geometrical": [group]}
         meshio.write(path, m, file_format="gmsh22", binary=False)
     elif ext == ".vtk":
-        meshio.write(path, m, file_format="vtk", binary=True)
+        _write_legacy_vtk(path, m)
     else:
         meshio.write(path, m, file_format="vtu")
     return path
@@ -118,14 +120,77 @@ def bar_hinge_to_meshio(structure: BarHingeStructure, u: np.ndarray | None = Non
 
 def write_bar_hinge(structure: BarHingeStructure, path: str | Path, u: np.ndarray | None = None,
                     triangles: np.ndarray | None = None) -> Path:
-    """Write a bar-hinge structure (see :func:`bar_hinge_to_meshio`) to ``.vtu/.vtk/.xdmf``."""
+    """Write a bar-hinge structure (see :func:`bar_hinge_to_meshio`) to ``.vtu`` or ``.vtk``."""
     import meshio
 
     path = Path(path)
     ext = check_extension(path, BAR_HINGE_EXTENSIONS)
     m = bar_hinge_to_meshio(structure, u, triangles)
-    if ext == ".xdmf":
-        meshio.xdmf.write(path, m, data_format="XML")
+    if ext == ".vtk":
+        _write_legacy_vtk(path, m)
     else:
-        meshio.write(path, m, file_format="vtu" if ext == ".vtu" else "vtk")
+        meshio.write(path, m, file_format="vtu")
     return path
+
+
+def _write_legacy_vtk(path: Path, m) -> None:
+    """Legacy binary VTK, file version 4.2 (readable by VTK/ParaView and meshio).
+
+    meshio writes version 5.1 with ``vtktypeint32`` arrays that VTK cannot read, so
+    the grid is converted with pyvista and written by VTK's own writer.
+    """
+    import pyvista as pv
+    from vtkmodules.vtkIOLegacy import vtkUnstructuredGridWriter
+
+    grid = pv.from_meshio(m)
+    grid.field_data.clear()
+    writer = vtkUnstructuredGridWriter()
+    writer.SetFileName(str(path))
+    writer.SetInputData(grid)
+    writer.SetFileTypeToBinary()
+    writer.SetFileVersion(42)
+    if not writer.Write():
+        raise OSError(f"could not write {path}")
+
+
+def read_xdmf(path: str | Path):
+    """Read an XDMF file with VTK's reader into a ``pyvista.UnstructuredGrid``."""
+    import pyvista as pv
+    from vtkmodules.vtkIOXdmf2 import vtkXdmfReader
+
+    reader = vtkXdmfReader()
+    reader.SetFileName(str(path))
+    reader.Update()
+    return pv.wrap(reader.GetOutputDataObject(0))
+
+
+def _xdmf_item(values: np.ndarray, number_type: str, precision: int) -> str:
+    values = np.asarray(values)
+    dims = " ".join(str(d) for d in values.shape)
+    fmt = "%.17g" if number_type == "Float" else "%d"
+    rows = "\n".join(" ".join(fmt % v for v in row) for row in values.reshape(len(values), -1))
+    return (f'<DataItem Dimensions="{dims}" NumberType="{number_type}" '
+            f'Precision="{precision}" Format="XML">\n{rows}\n</DataItem>')
+
+
+def _write_xdmf(path: Path, mesh: KreslingMesh) -> None:
+    """XDMF 3 with the data inline as XML (no HDF5 library needed), exact to the last bit."""
+    n_tri = mesh.n_triangles
+    parts = [
+        '<?xml version="1.0"?>',
+        '<Xdmf Version="3.0" xmlns:xi="http://www.w3.org/2001/XInclude">',
+        "<Domain>",
+        '<Grid Name="kresling" GridType="Uniform">',
+        f'<Topology TopologyType="Triangle" NumberOfElements="{n_tri}" NodesPerElement="3">',
+        _xdmf_item(mesh.triangles, "Int", 8),
+        "</Topology>",
+        '<Geometry GeometryType="XYZ">',
+        _xdmf_item(mesh.points, "Float", 8),
+        "</Geometry>",
+    ]
+    for name in MESH_CELL_DATA:
+        parts += [f'<Attribute Name="{name}" AttributeType="Scalar" Center="Cell">',
+                  _xdmf_item(np.asarray(getattr(mesh, name), dtype=np.int32), "Int", 4),
+                  "</Attribute>"]
+    parts += ["</Grid>", "</Domain>", "</Xdmf>"]
+    path.write_text("\n".join(parts) + "\n", encoding="utf-8")

@@ -70,7 +70,6 @@ def mesh_options(h: float, h_strip: float) -> dict[str, float]:
         "Mesh.MeshSizeMin": h_strip,
         "Mesh.MeshSizeMax": h,
         "Mesh.Algorithm": 6,
-        "Mesh.RandomFactor": 1e-9,
     }
 
 

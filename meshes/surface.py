@@ -45,13 +45,13 @@ class MeshOptions:
     strip_width : float
         Crease strip width ``w`` [m] (default 1 mm), centred on each fold line.
     h : float
-        Global element size away from the strips [m] (default 3 mm).
+        Global element size away from the strips [m] (default 4 mm).
     min_elements_across : int
         Minimum number of elements across a strip of width ``w``: the strip element
-        size is ``h_strip = min(h, w / min_elements_across)`` (default 4, i.e. two
-        across each half strip).
+        size is ``h_strip = min(h, w / min_elements_across)`` (default 2, one element
+        across each half strip; see ``docs/meshes.md`` for the choice).
     grading : float
-        Growth of the element size per unit distance from a strip [-] (default 0.3):
+        Growth of the element size per unit distance from a strip [-] (default 0.5):
         the size goes linearly from ``h_strip`` at the strip edge to ``h``.
     mountain : {"slit", "strip"}
         ``"slit"`` (default): the mountain fold line is an open cut, as in the paper;
@@ -59,9 +59,9 @@ class MeshOptions:
     """
 
     strip_width: float = 1.0e-3
-    h: float = 3.0e-3
-    min_elements_across: int = 4
-    grading: float = 0.3
+    h: float = 4.0e-3
+    min_elements_across: int = 2
+    grading: float = 0.5
     mountain: str = "slit"
 
     def __post_init__(self) -> None:

@@ -17,12 +17,13 @@ def add_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--states", type=str, default=None,
                    help="state of each module, base first, as digits (e.g. 10); "
                         "overrides --state and --modules")
-    p.add_argument("--strip-width", type=float, default=1.0, help="crease strip width w [mm]")
-    p.add_argument("--h", type=float, default=3.0, help="global element size [mm]")
-    p.add_argument("--min-across", type=int, default=4,
-                   help="minimum number of elements across a strip (default 4)")
-    p.add_argument("--grading", type=float, default=0.3,
-                   help="element size growth per unit distance from a strip (default 0.3)")
+    p.add_argument("--strip-width", type=float, default=1.0,
+                   help="crease strip width w [mm] (default 1)")
+    p.add_argument("--h", type=float, default=4.0, help="global element size [mm] (default 4)")
+    p.add_argument("--min-across", type=int, default=2,
+                   help="minimum number of elements across a strip (default 2)")
+    p.add_argument("--grading", type=float, default=0.5,
+                   help="element size growth per unit distance from a strip (default 0.5)")
     p.add_argument("--mountain", choices=("slit", "strip"), default="slit",
                    help="mountain crease as an open cut (slit) or a conforming strip")
     p.add_argument("--out", type=str, default=None, help="output file: .vtu, .vtk, .xdmf or .msh")

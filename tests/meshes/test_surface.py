@@ -1,0 +1,263 @@
+"""Surface meshes with crease strips: topology, areas, bar-hinge coincidence, regions, sizes."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from bar_hinge.design import KreslingDesign
+from bar_hinge.kresling import build_cell
+from meshes.layout import build_layout, max_strip_width
+from meshes.quality import edge_counts, triangle_areas
+from meshes.regions import REGION_NAMES
+from meshes.surface import MeshOptions, mesh_assembly, mesh_cell
+
+from .conftest import COARSE
+
+
+def _edge_set(edges: np.ndarray) -> set[tuple[int, int]]:
+    return {tuple(e) for e in np.sort(np.asarray(edges), axis=1).tolist()}
+
+
+@pytest.mark.parametrize("which", ["slit_mesh", "strip_mesh"])
+def test_edges_are_manifold_except_at_junctions_and_slits(which, request):
+    mesh = request.getfixturevalue(which)
+    edges, counts = edge_counts(mesh.triangles)
+    assert counts.max() == 3
+    triple = _edge_set(edges[counts == 3])
+    assert triple == _edge_set(mesh.junction_edges)
+    # junctions: the polygon sides of the interior rings 1 .. n_rings - 2, three surfaces each
+    a = mesh.assembly
+    x = a.structure.nodes
+    n_inner = a.n_rings - 2
+    side = np.linalg.norm(x[a.ring_nodes[0, 1]] - x[a.ring_nodes[0, 0]])
+    lengths = np.linalg.norm(np.diff(mesh.points[mesh.junction_edges], axis=1)[:, 0], axis=1)
+    assert lengths.sum() == pytest.approx(n_inner * a.design.N * side, rel=1e-12)
+    z = mesh.points[mesh.junction_edges][..., 2]
+    assert np.all(np.isin(np.round(z, 12), np.round(a.ring_z[1:-1], 12)))
+    boundary = _edge_set(edges[counts == 1])
+    if mesh.options.mountain == "slit":
+        assert boundary == _edge_set(mesh.slit_edges)
+    else:
+        assert boundary == set() and len(mesh.slit_edges) == 0
+
+
+def test_boundary_is_exactly_the_mountain_slits(slit_mesh):
+    mesh = slit_mesh
+    st = mesh.assembly.structure
+    mountains = st.bars[st.bar_category == 3]
+    x = st.nodes
+    p = mesh.points[mesh.slit_edges]  # (k, 2, 3)
+    a, b = x[mountains[:, 0]], x[mountains[:, 1]]
+    # every slit edge lies on one mountain fold line
+    on_line = np.zeros(len(p), dtype=bool)
+    for i in range(len(mountains)):
+        t = b[i] - a[i]
+        both = np.ones(len(p), dtype=bool)
+        for end in (0, 1):
+            d = p[:, end] - a[i]
+            s = d @ t / (t @ t)
+            off = np.linalg.norm(d - s[:, None] * t, axis=1)
+            both &= (off < 1e-12) & (s > -1e-12) & (s < 1 + 1e-12)
+        on_line |= both
+    assert on_line.all()
+    # both sides of every mountain line are boundary: total boundary length = 2 * sum(M)
+    total = np.linalg.norm(p[:, 1] - p[:, 0], axis=1).sum()
+    assert total == pytest.approx(2 * st.rest_length[st.bar_category == 3].sum(), rel=1e-12)
+    assert st.rest_length[st.bar_category == 3] == pytest.approx(mesh.assembly.design.M, rel=1e-12)
+
+
+@pytest.mark.parametrize("which", ["slit_mesh", "strip_mesh"])
+def test_facet_and_polygon_areas_equal_analytic_areas(which, request):
+    mesh = request.getfixturevalue(which)
+    d = mesh.assembly.design
+    area = mesh.areas()
+    facet_area = 0.5 * d.P * d.V * math.sin(d.theta)  # analytic facet area (sides P, V, angle)
+    sides = mesh.assembly.triangles[mesh.assembly.triangle_category == 0]
+    per_facet = np.bincount(mesh.facet[mesh.facet >= 0], weights=area[mesh.facet >= 0],
+                            minlength=len(mesh.assembly.triangles))
+    facets = np.flatnonzero(mesh.assembly.triangle_category == 0)
+    assert len(facets) == len(sides)
+    np.testing.assert_allclose(per_facet[facets], facet_area, rtol=1e-9)
+    polygon_area = 0.5 * d.N * d.R**2 * math.sin(2 * math.pi / d.N)
+    per_ring = np.bincount(mesh.ring[mesh.ring >= 0], weights=area[mesh.ring >= 0])
+    np.testing.assert_allclose(per_ring, polygon_area, rtol=1e-9)
+    # the facet interior is the triangle inset by w/2: area scales with ((r - w/2) / r)^2
+    r_in = 2 * facet_area / (d.P + d.V + d.M)
+    interior = np.bincount(mesh.facet[mesh.region == 0], weights=area[mesh.region == 0],
+                           minlength=len(mesh.assembly.triangles))[facets]
+    half = 0.5 * mesh.options.strip_width
+    np.testing.assert_allclose(interior, facet_area * ((r_in - half) / r_in) ** 2, rtol=1e-9)
+
+
+def test_strip_triangles_lie_within_half_width_of_their_fold_line(slit_mesh):
+    mesh = slit_mesh
+    x = mesh.assembly.structure.nodes
+    half = 0.5 * mesh.options.strip_width
+    centroid = mesh.points[mesh.triangles].mean(axis=1)
+    for code in (1, 2, 3):
+        sel = np.flatnonzero((mesh.region == code) & (mesh.facet >= 0))
+        tri = mesh.assembly.triangles[mesh.facet[sel]]
+        dist = np.full(len(sel), np.inf)
+        for i in range(3):
+            a, b = x[tri[:, i]], x[tri[:, (i + 1) % 3]]
+            t = b - a
+            s = np.clip(np.einsum("ij,ij->i", centroid[sel] - a, t) / np.einsum("ij,ij->i", t, t),
+                        0, 1)
+            dist = np.minimum(dist, np.linalg.norm(centroid[sel] - a - s[:, None] * t, axis=1))
+        assert dist.max() < half
+    inner = mesh.region == 0
+    assert inner.any()
+
+
+@pytest.mark.parametrize("which", ["slit_mesh", "strip_mesh"])
+def test_fold_line_vertices_coincide_with_bar_hinge_nodes(which, request):
+    mesh = request.getfixturevalue(which)
+    st = mesh.assembly.structure
+    np.testing.assert_array_equal(mesh.points[mesh.node_vertex], st.nodes)
+    assert len(np.unique(mesh.node_vertex)) == st.n_nodes
+    # every fold line (all bars but the polygon spokes) is a chain of mesh edges
+    edges, _ = edge_counts(mesh.triangles)
+    pe = mesh.points[edges]
+    for bar, cat, length in zip(st.bars, st.bar_category, st.rest_length, strict=True):
+        if cat == 1:
+            continue
+        a, b = st.nodes[bar[0]], st.nodes[bar[1]]
+        t = (b - a) / length
+        on = np.ones(len(edges), dtype=bool)
+        for end in (0, 1):
+            dv = pe[:, end] - a
+            s = dv @ t
+            on &= (np.linalg.norm(dv - s[:, None] * t, axis=1) < 1e-12) & (s > -1e-12) & (
+                s < length + 1e-12)
+        covered = np.linalg.norm(pe[on, 1] - pe[on, 0], axis=1).sum()
+        copies = 2 if (cat == 3 and mesh.options.mountain == "slit") else 1
+        assert covered == pytest.approx(copies * length, rel=1e-12)
+
+
+def test_every_named_region_exists_and_is_not_empty(slit_mesh):
+    counts = slit_mesh.group_counts()
+    expected = {"facet", "crease_valley", "crease_mountain", "crease_facet_polygon",
+                "end_polygon_0", "middle_polygon_1", "end_polygon_2", "middle_polygon_3",
+                "end_polygon_4"}
+    assert set(counts) == expected
+    assert all(n > 0 for n in counts.values())
+    assert sum(counts.values()) == slit_mesh.n_triangles
+    assert all(n > 0 for n in slit_mesh.region_counts().values())
+    assert set(slit_mesh.region_counts()) == set(REGION_NAMES.values())
+    # load and support patches found by name: the polygon plate interiors at the ring heights
+    for name, ring in (("end_polygon_0", 0), ("middle_polygon_1", 1), ("end_polygon_2", 2),
+                       ("end_polygon_4", 4)):
+        z = slit_mesh.points[slit_mesh.triangles[slit_mesh.select(name)], 2]
+        np.testing.assert_allclose(z, slit_mesh.assembly.ring_z[ring], atol=1e-15)
+    with pytest.raises(KeyError):
+        slit_mesh.select("no_such_region")
+
+
+def test_triangles_are_oriented_outward(slit_mesh):
+    p = slit_mesh.points[slit_mesh.triangles]
+    n = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
+    c = p.mean(axis=1)
+    side = slit_mesh.ring < 0
+    assert np.all(np.einsum("ij,ij->i", n[side], c[side] * [1, 1, 0]) > 0)
+    assert np.all(n[~side, 2] > 0)
+
+
+def test_strip_size_and_quality_figures(slit_mesh):
+    mesh = slit_mesh
+    q = mesh.quality
+    h_strip = mesh.options.h_strip
+    assert h_strip == pytest.approx(1e-3)
+    crease = np.isin(mesh.region, [1, 2, 3])
+    e = np.linalg.norm(mesh.points[mesh.triangles[crease]]
+                       - mesh.points[np.roll(mesh.triangles[crease], 1, axis=1)], axis=2)
+    assert np.median(e) < 1.5 * h_strip
+    assert e.max() < 2.5 * h_strip
+    d = mesh.assembly.design
+    # the smallest angle is set by the bisector split: half the smallest facet angle
+    facet_angles = [d.theta, math.acos((d.V**2 + d.M**2 - d.P**2) / (2 * d.V * d.M))]
+    facet_angles.append(math.pi - sum(facet_angles))
+    assert 0 < q.min_angle_deg <= math.degrees(min(facet_angles)) / 2 + 1e-6
+    assert q.min_angle_deg > 0.9 * math.degrees(min(facet_angles)) / 2
+    assert 1.0 <= q.mean_aspect_ratio < 1.3 and q.max_aspect_ratio < 10
+
+
+def test_triangle_count_grows_like_h_to_minus_two():
+    """Uniform size (h <= w): count = a h^-2 + b h^-1 (the boundary layer of the many patches)."""
+    design = KreslingDesign.from_mm(4, 30.0, 30.0, 0.7)
+    sizes = np.array([4e-3, 2e-3, 1e-3])
+    counts = [mesh_cell(design, 1, options=MeshOptions(strip_width=6e-3, h=h,
+                                                       min_elements_across=1)).n_triangles
+              for h in sizes]
+    slopes = np.diff(np.log(counts)) / np.diff(np.log(sizes))
+    assert -2.1 < slopes[-1] < -1.9
+    assert slopes[-1] < slopes[0] < -1.5  # approaches -2 from above as h -> 0
+    # the h^-2 coefficient matches the surface area: a = area / (sqrt(3)/4) within 15 %
+    area = mesh_cell(design, 1, options=MeshOptions(strip_width=6e-3, h=4e-3)).areas().sum()
+    A = np.stack([sizes**-2.0, sizes**-1.0], axis=1)
+    a, _ = np.linalg.lstsq(A, np.asarray(counts, dtype=float), rcond=None)[0]
+    assert a == pytest.approx(area / (math.sqrt(3) / 4), rel=0.15)
+
+
+def test_invalid_options_raise_value_errors(design):
+    cell = build_cell(design, 1)
+    w_max = max_strip_width(cell)
+    with pytest.raises(ValueError, match="strip_width"):
+        mesh_assembly(cell, replace(COARSE, strip_width=1.01 * w_max))
+    with pytest.raises(ValueError, match="strip_width"):
+        build_layout(cell, -1e-3)
+    for kwargs in ({"h": 0.0}, {"h": -1.0}, {"h": math.nan}, {"strip_width": 0.0},
+                   {"min_elements_across": 0}, {"grading": 0.0}, {"mountain": "glued"}):
+        with pytest.raises(ValueError):
+            MeshOptions(**kwargs)
+    with pytest.raises(ValueError, match="triangles"):
+        mesh_assembly(cell, MeshOptions(h=1e-5, strip_width=1e-3))
+
+
+def test_meshes_are_deterministic_and_do_not_leak_gmsh_state(design):
+    import gmsh
+
+    cell = build_cell(design, 0)
+    options = replace(COARSE, h=8e-3)
+    a = mesh_assembly(cell, options)
+    assert not gmsh.isInitialized()
+    b = mesh_assembly(cell, options)
+    np.testing.assert_array_equal(a.points, b.points)
+    np.testing.assert_array_equal(a.triangles, b.triangles)
+    np.testing.assert_array_equal(a.group, b.group)
+    assert not gmsh.isInitialized()
+
+
+def test_gmsh_session_finalizes_on_error_and_respects_a_callers_session(design):
+    import gmsh
+
+    from meshes.gmsh_session import gmsh_session
+
+    with pytest.raises(RuntimeError, match="boom"), gmsh_session("t"):
+        assert gmsh.isInitialized()
+        raise RuntimeError("boom")
+    assert not gmsh.isInitialized()
+
+    gmsh.initialize(readConfigFiles=False, interruptible=False)
+    try:
+        gmsh.option.setNumber("General.Terminal", 0)
+        gmsh.model.add("caller")
+        gmsh.model.geo.addPoint(0, 0, 0)
+        gmsh.model.geo.synchronize()
+        algorithm = gmsh.option.getNumber("Mesh.Algorithm")
+        mesh = mesh_assembly(build_cell(design, 1), replace(COARSE, h=8e-3))
+        assert mesh.n_triangles > 0
+        assert gmsh.isInitialized()
+        assert gmsh.model.getCurrent() == "caller"
+        assert gmsh.model.getEntities(0) == [(0, 1)]
+        assert gmsh.option.getNumber("Mesh.Algorithm") == algorithm
+    finally:
+        gmsh.finalize()
+
+
+def test_triangle_areas_of_a_unit_triangle():
+    pts = np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0]])
+    assert triangle_areas(pts, np.array([[0, 1, 2]]))[0] == pytest.approx(0.5)
