@@ -28,8 +28,8 @@ K_B definitions reported
     * ``K_B_secant`` - Eq. 6 at ``y_max``;
     * ``K_B_fit`` - the slope of the moment-angle curve ``M = F L`` against
       ``phi = atan(y/L)``: the least-squares line through the origin over the
-      whole curve, ``int M phi dphi / int phi**2 dphi`` by the trapezoidal rule
-      along the path.  The paper compares models and experiments by "the slope
+      whole curve, ``int M phi dphi / int phi**2 dphi`` by Simpson's rule along
+      the path (error O(step^4)).  The paper compares models and experiments by "the slope
       of these moment-angle curves" (Table 1), so this is the reported ``K_B``.
 """
 
@@ -139,7 +139,7 @@ def three_point_bend(
     n_modules: int = 2,
     stiffness: KreslingStiffness | None = None,
     y_max: float = 5e-3,
-    n_steps: int = 10,
+    n_steps: int = 4,
     axial: Axial = "free",
     support: Support = "axis",
     rtol: float = 1e-9,
@@ -158,6 +158,8 @@ def three_point_bend(
         Final mid-span deflection [m] (5 mm in the paper), > 0.
     n_steps : int
         Displacement steps (>= 1); each is subdivided automatically if needed.
+        The default 4 puts ``K_B`` within 1e-4 of its converged value for the
+        Table designs (Simpson's rule, docs/bend.md).
     axial : {"free", "fixed"}
         Whether the roller end may slide along the axis (see the module docstring).
     support : {"axis", "ring"}
@@ -190,12 +192,15 @@ def three_point_bend(
 def moment_angle_slope(angle: np.ndarray, moment: np.ndarray) -> float:
     """Least-squares slope through the origin of a moment-angle curve [N m/rad].
 
-    ``int M phi dphi / int phi**2 dphi`` over the sampled curve (trapezoidal rule).
+    ``int M phi dphi / int phi**2 dphi`` over the sampled curve (Simpson's rule, which
+    falls back to the trapezoidal rule on two points).
     """
     angle = np.asarray(angle, dtype=float)
     moment = np.asarray(moment, dtype=float)
-    num = np.trapezoid(moment * angle, angle)
-    den = np.trapezoid(angle * angle, angle)
+    from scipy.integrate import simpson
+
+    num = simpson(moment * angle, x=angle)
+    den = simpson(angle * angle, x=angle)
     if not den > 0:
         raise ValueError("the moment-angle curve needs at least two distinct angles")
     return float(num / den)

@@ -25,7 +25,8 @@ def add_args(p: argparse.ArgumentParser) -> None:
                    help="model (default bar-hinge)")
     p.add_argument("--y-max", type=float, default=5.0,
                    help="final mid-span deflection [mm] (default 5)")
-    p.add_argument("--steps", type=int, default=10, help="displacement steps (default 10)")
+    p.add_argument("--steps", type=int, default=4,
+                   help="displacement steps (default 4; K_B converged to 1e-4)")
     p.add_argument("--modules", type=int, default=2, help="modules in the assembly (default 2)")
     p.add_argument("--support", choices=("axis", "ring"), default="axis",
                    help="end supports: pins at the polygon centres (default) or whole rings")

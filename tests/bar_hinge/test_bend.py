@@ -69,17 +69,17 @@ def test_ring_supports_stiffen_state_0():
 
 # Regression values of the default model (measured, docs/bend.md), K_B [N m/rad].
 DEFAULT_K_B = {
-    (8, 0.8, 30.0): (2.723, 0.443),
-    (8, 0.8, 15.0): (2.997, 0.216),
-    (4, 0.7, 30.0): (3.493, 1.547),
-    (10, 0.9, 15.0): (3.249, 0.157),
+    (8, 0.8, 30.0): (2.7235, 0.4427),
+    (8, 0.8, 15.0): (2.9968, 0.2161),
+    (4, 0.7, 30.0): (3.4934, 1.5470),
+    (10, 0.9, 15.0): (3.2489, 0.1566),
 }
 
 
 def test_default_model_regression(table_default):
     for key, (k1, k0) in DEFAULT_K_B.items():
-        assert table_default[key][1].K_B == pytest.approx(k1, rel=2e-3)
-        assert table_default[key][0].K_B == pytest.approx(k0, rel=2e-3)
+        assert table_default[key][1].K_B == pytest.approx(k1, rel=1e-3)
+        assert table_default[key][0].K_B == pytest.approx(k0, rel=1e-3)
 
 
 def test_table_state_1_and_long_designs_within_10_percent(table_default):

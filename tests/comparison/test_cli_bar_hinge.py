@@ -35,7 +35,7 @@ def test_bend_keys_and_values(capsys):
         assert key in out
     assert out["model"] == "bar-hinge" and out["state"] == 1
     assert out["y_mm"][0] == 0.0 and out["y_mm"][-1] == pytest.approx(5.0)
-    assert len(out["y_mm"]) == len(out["F_N"]) == 11
+    assert len(out["y_mm"]) == len(out["F_N"]) == 5
     assert out["K_B_Nm_per_rad"] == pytest.approx(2.723, rel=2e-3)
 
 
