@@ -466,7 +466,6 @@ def strain_energy_of(shell_mesh: ShellMesh,
     """
     import basix.ufl
     import dolfinx_solver  # noqa: F401
-    import ufl
     from dolfinx import fem
     from mpi4py import MPI
 
