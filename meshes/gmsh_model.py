@@ -114,22 +114,49 @@ def add_layout(gmsh, layout: SurfaceLayout, h: float, h_strip: float, grading: f
         if curves:
             gmsh.model.addPhysicalGroup(1, [c + 1 for c in curves], tag=tag, name=name)
 
-    fold = layout.fold_curves
-    ends = layout.points[layout.curves[fold]]
-    longest = float(np.max(np.linalg.norm(ends[:, 1] - ends[:, 0], axis=1)))
-    field = gmsh.model.mesh.field
-    distance = field.add("Distance")
-    field.setNumbers(distance, "CurvesList", [int(c) + 1 for c in fold])
-    field.setNumber(distance, "Sampling", max(20, math.ceil(4.0 * longest / h_strip) + 1))
-    threshold = field.add("Threshold")
-    half = 0.5 * layout.strip_width
-    field.setNumber(threshold, "InField", distance)
-    field.setNumber(threshold, "SizeMin", h_strip)
-    field.setNumber(threshold, "SizeMax", h)
-    field.setNumber(threshold, "DistMin", half)
-    field.setNumber(threshold, "DistMax", half + max(h - h_strip, 0.0) / grading)
-    field.setAsBackgroundMesh(threshold)
+    _add_size_field(gmsh, layout, h, h_strip, grading)
     return tags
+
+
+def _add_size_field(gmsh, layout: SurfaceLayout, h: float, h_strip: float, grading: float
+                    ) -> None:
+    """Size ``h_strip`` within ``w/2`` of a fold line, growing linearly to ``h``.
+
+    The distance is measured *within each flat plate* (a side facet or a polygon
+    plate, with its strips) to that plate's own fold lines: one Distance/Threshold
+    field per plate, restricted to the plate's surfaces, and their minimum.  A
+    plain 3D distance would refine a facet near the fold lines of other, nearby
+    facets (e.g. across a contracted cell), so the two states would get different
+    meshes of congruent facets.
+    """
+    field = gmsh.model.mesh.field
+    plates: dict[tuple[int, int], list[int]] = {}
+    for s, patch in enumerate(layout.patches):
+        plates.setdefault((patch.facet, patch.ring), []).append(s)
+    half = 0.5 * layout.strip_width
+    restricted = []
+    for surfaces in plates.values():
+        curves = sorted({abs(c) - 1 for s in surfaces for c in layout.patches[s].loop
+                         if layout.curve_kind[abs(c) - 1] >= 0})
+        ends = layout.points[layout.curves[curves]]
+        longest = float(np.max(np.linalg.norm(ends[:, 1] - ends[:, 0], axis=1)))
+        distance = field.add("Distance")
+        field.setNumbers(distance, "CurvesList", [c + 1 for c in curves])
+        field.setNumber(distance, "Sampling", max(20, math.ceil(4.0 * longest / h_strip) + 1))
+        threshold = field.add("Threshold")
+        field.setNumber(threshold, "InField", distance)
+        field.setNumber(threshold, "SizeMin", h_strip)
+        field.setNumber(threshold, "SizeMax", h)
+        field.setNumber(threshold, "DistMin", half)
+        field.setNumber(threshold, "DistMax", half + max(h - h_strip, 0.0) / grading)
+        restrict = field.add("Restrict")
+        field.setNumber(restrict, "InField", threshold)
+        field.setNumbers(restrict, "SurfacesList", [s + 1 for s in surfaces])
+        field.setNumber(restrict, "IncludeBoundary", 1)
+        restricted.append(restrict)
+    minimum = field.add("Min")
+    field.setNumbers(minimum, "FieldsList", restricted)
+    field.setAsBackgroundMesh(minimum)
 
 
 def extract_mesh(gmsh, layout: SurfaceLayout) -> RawMesh:

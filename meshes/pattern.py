@@ -63,8 +63,15 @@ class CreasePattern:
 
 
 def crease_pattern(design: KreslingDesign, margin_mm: float = 5.0,
-                   polygon_pieces: int = 2) -> CreasePattern:
-    """The flat pattern of one cell with ``polygon_pieces`` separate end-polygon pieces."""
+                   polygon_pieces: int = 2, chirality: int = 1) -> CreasePattern:
+    """The flat pattern of one cell with ``polygon_pieces`` separate end-polygon pieces.
+
+    The drawing shows the outer side of a cell of chirality ``+1`` (the valleys rise
+    to the right, as the facets ``(B_k, B_{k+1}, T_{k+1})`` of
+    :mod:`bar_hinge.kresling` seen from outside); ``chirality=-1`` mirrors it.
+    """
+    if chirality not in (1, -1):
+        raise ValueError(f"chirality must be +1 or -1, got {chirality!r}")
     if not (math.isfinite(margin_mm) and margin_mm >= 0):
         raise ValueError(f"margin_mm must be >= 0, got {margin_mm}")
     if polygon_pieces not in (0, 1, 2):
@@ -111,7 +118,7 @@ def crease_pattern(design: KreslingDesign, margin_mm: float = 5.0,
     out = {}
     for key, seg in lines.items():
         s = seg.copy()
-        s[..., 0] -= lo[0]
+        s[..., 0] = s[..., 0] - lo[0] if chirality == 1 else hi[0] - s[..., 0]
         s[..., 1] = hi[1] - s[..., 1]
         out[key] = s
     size = hi - lo

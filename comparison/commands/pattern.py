@@ -16,6 +16,8 @@ def add_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--margin", type=float, default=5.0, help="margin around the drawing [mm]")
     p.add_argument("--polygon-pieces", type=int, default=2,
                    help="number of separate end-polygon pieces to draw (0, 1 or 2)")
+    p.add_argument("--chirality", type=int, default=1,
+                   help="+1 (valleys rising to the right, seen from outside) or -1 (mirrored)")
     p.add_argument("--json", action="store_true", help="print JSON")
 
 
@@ -27,10 +29,12 @@ def run(args: argparse.Namespace) -> int:
         raise ValueError(f"--out must end in .svg, got {args.out!r}")
     if not args.margin >= 0:
         raise ValueError(f"--margin must be >= 0 mm, got {args.margin}")
+    if args.chirality not in (1, -1):
+        raise ValueError(f"--chirality must be 1 or -1, got {args.chirality}")
     if args.polygon_pieces not in (0, 1, 2):
         raise ValueError(f"--polygon-pieces must be 0, 1 or 2, got {args.polygon_pieces}")
     pattern = write_pattern_svg(design, args.out, margin_mm=args.margin,
-                                polygon_pieces=args.polygon_pieces)
+                                polygon_pieces=args.polygon_pieces, chirality=args.chirality)
     payload = {
         "out": args.out,
         "width_mm": pattern.width_mm,

@@ -71,6 +71,17 @@ def test_panel_angles_and_closing_strip():
     np.testing.assert_allclose(np.linalg.norm(tips[:, 1] - tips[:, 0], axis=1), d.R * 1e3)
 
 
+def test_chirality_mirrors_the_pattern():
+    d = KreslingDesign.from_mm(8, 30.0, 30.0, 0.8)
+    right, left = crease_pattern(d), crease_pattern(d, chirality=-1)
+    for layer, segs in right.lines.items():
+        mirrored = left.lines[layer].copy()
+        mirrored[..., 0] = left.width_mm - mirrored[..., 0]
+        np.testing.assert_allclose(mirrored, segs, atol=1e-9)
+    with pytest.raises(ValueError, match="chirality"):
+        crease_pattern(d, chirality=0)
+
+
 def test_pattern_rejects_bad_options(tmp_path):
     d = KreslingDesign.from_mm(8, 30.0, 30.0, 0.8)
     with pytest.raises(ValueError, match="svg"):
