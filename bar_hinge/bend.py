@@ -169,11 +169,14 @@ def three_point_bend(
         raise ValueError(f"n_modules must be an even number >= 2, got {n_modules}")
     if not (math.isfinite(y_max) and y_max > 0):
         raise ValueError(f"y_max must be > 0 m, got {y_max}")
+    L = design.module_length(state)
+    if L <= 0:
+        raise ValueError(f"the module length at state ({state}) is 0 (L0 = 0): Eq. 6 needs "
+                         "L > 0; use L0 > 0 for a bend at state (0)")
     t0 = time.perf_counter()
     assembly = build_assembly(design, [state] * n_modules, stiffness)
     bc, pushed = bend_boundary_conditions(assembly, y_max, axial, support)
     path = solve_displacement_control(assembly.structure, bc, n_steps, rtol=rtol)
-    L = design.module_length(state)
     y = path.load_factor * y_max
     force = -path.reactions[:, pushed].sum(axis=1)
     moment = force * L

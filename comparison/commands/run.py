@@ -1,0 +1,56 @@
+"""``kresling run SCENE.toml --out DIR``: run one scene (only the models it names)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+NAME = "run"
+HELP = "run one scene file (TOML) and write its outputs"
+
+
+def add_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("scene", help="scene file (.toml); see comparison/scenes/ for examples")
+    p.add_argument("--out", required=True, help="output directory")
+    p.add_argument("--only", choices=("bar_hinge", "shell_fe"), default=None,
+                   help="run only this model of the scene")
+    p.add_argument("--json", action="store_true", help="print the results as JSON")
+
+
+def run(args: argparse.Namespace) -> int:
+    import dataclasses
+
+    from ..scene import load_scene, public, run_scene
+
+    scene = load_scene(args.scene)
+    if args.only == "bar_hinge":
+        if scene.bar_hinge is None:
+            raise ValueError(f"{args.scene}: the scene has no [models.bar_hinge]")
+        scene = dataclasses.replace(scene, shell_fe=None)
+    elif args.only == "shell_fe":
+        if scene.shell_fe is None:
+            raise ValueError(f"{args.scene}: the scene has no [models.shell_fe]")
+        scene = dataclasses.replace(scene, bar_hinge=None)
+    if scene.shell_fe is not None:
+        from ._fe_check import require_fe
+
+        require_fe()
+
+    def progress(msg: str) -> None:
+        print(msg, file=sys.stderr, flush=True)
+
+    result = run_scene(scene, args.out, progress=None if args.json else progress)
+    if args.json:
+        json.dump(public(result), sys.stdout, indent=2)
+        sys.stdout.write("\n")
+        return 0
+    for e in result["cases"]:
+        if e["test"] == "bend":
+            print(f"{e['case']:>8} {e['model']:>9}: K_B = {e['K_B_Nm_per_rad']:.4g} N m/rad "
+                  f"({e['runtime_s']:.2f} s)")
+        else:
+            print(f"{e['case']:>8} {e['model']:>9}: F_snap = {e['F_snap_N']:.4g} N "
+                  f"({e['runtime_s']:.2f} s)")
+    print(f"wrote {args.out}")
+    return 0
