@@ -1,0 +1,78 @@
+"""``kresling bend --model shell-fe``: the linear shell-FE three-point bend (issue 4).
+
+Called from :mod:`comparison.commands.bend` as ``run_shell_fe(args)``.  Under
+``mpiexec -n 2 kresling bend --model shell-fe ...`` every rank solves its part
+and only rank 0 prints.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+__all__ = ["INSTALL_HINT", "run_shell_fe"]
+
+INSTALL_HINT = ("--model shell-fe needs the FE stack (dolfinx, gmsh): "
+                "install it with pip install -e '.[fe]'")
+
+#: Default mesh size of the shell-FE bend [mm].
+DEFAULT_H_MM = 4.0
+
+
+def _fe_available() -> bool:
+    try:
+        import dolfinx_solver  # noqa: F401
+        import gmsh  # noqa: F401
+        from dolfinx import fem  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def run_shell_fe(args: argparse.Namespace) -> int:
+    """Run the shell-FE bend for parsed ``kresling bend`` arguments; returns the exit status."""
+    from ._common import design_from_args, positive_mm, print_json, stiffness_from_args
+
+    if not _fe_available():
+        print(INSTALL_HINT, file=sys.stderr)
+        return 2
+    if getattr(args, "support", "axis") != "axis" or getattr(args, "axial", "free") != "free":
+        raise ValueError("--model shell-fe supports only --support axis --axial free")
+    h = positive_mm("--h", DEFAULT_H_MM if args.h is None else args.h)
+    w = positive_mm("--strip-width", args.strip_width)
+    design = design_from_args(args)
+    from mpi4py import MPI
+
+    from shell_fe.kresling_bend import kresling_bend_fe
+
+    r = kresling_bend_fe(design, args.state, h=h, strip_width=w, n_modules=args.modules,
+                         stiffness=stiffness_from_args(args), min_elements_across=1)
+    if MPI.COMM_WORLD.rank != 0:
+        return 0
+    payload = {
+        "model": "shell-fe",
+        "state": r.state,
+        "K_B_Nm_per_rad": r.K_B_Nm_per_rad,
+        "K_B_tangent_Nm_per_rad": r.K_B_Nm_per_rad,
+        "K_B_secant_Nm_per_rad": None,
+        "K_B_definition": "linear (tangent) L^2 dF/dy of the shell model",
+        "L_mm": r.module_length_m * 1e3,
+        "y_mm": [0.0],
+        "F_N": [0.0],
+        "n_dofs": r.n_dofs,
+        "n_triangles": r.n_triangles,
+        "h_mm": r.h_mm,
+        "strip_width_mm": r.strip_width_mm,
+        "mpi_ranks": MPI.COMM_WORLD.size,
+        "energy_fraction": r.energy_fraction,
+        "solve_time_s": r.solve_time_s,
+        "runtime_s": r.runtime_s,
+    }
+    if args.json:
+        print_json(payload)
+        return 0
+    print(f"shell-FE three-point bend (linear), N={design.N}, lam={design.lam}, L0={args.L0} mm, "
+          f"state ({r.state}), L = {payload['L_mm']:.2f} mm")
+    print(f"  K_B = {r.K_B_Nm_per_rad:.4g} N m/rad  (h = {r.h_mm:g} mm, w = "
+          f"{r.strip_width_mm:g} mm, {r.n_dofs} DOFs, {r.runtime_s:.1f} s)")
+    return 0

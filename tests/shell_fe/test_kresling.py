@@ -1,0 +1,83 @@
+"""Kresling sections and the shell-FE three-point bend (coarse meshes)."""
+
+from __future__ import annotations
+
+import json
+import math
+import pathlib
+import subprocess
+import sys
+
+import pytest
+
+pytest.importorskip("dolfinx_solver")
+pytest.importorskip("gmsh")
+
+import dolfinx_solver  # noqa: E402,F401
+
+from bar_hinge.design import KreslingDesign  # noqa: E402
+from bar_hinge.kresling import KreslingStiffness  # noqa: E402
+from shell_fe.kresling_bend import kresling_bend_fe, richardson  # noqa: E402
+from shell_fe.kresling_sections import kresling_sections  # noqa: E402
+
+DESIGNS = ((8, 0.8, 30), (8, 0.8, 15), (4, 0.7, 30), (10, 0.9, 15))
+
+
+def test_sections_reproduce_bar_hinge_parameters():
+    d = KreslingDesign.from_mm(8, 30, 30, 0.8)
+    k = KreslingStiffness()
+    for w in (0.5e-3, 1e-3, 2e-3):
+        s = kresling_sections(d, k, w)
+        assert s.crease.bending_rigidity / w == pytest.approx(k.crease, rel=1e-12)
+        assert s.polygon.bending_rigidity == pytest.approx(k.polygon * d.P, rel=1e-12)
+        for m in (s.facet, s.crease, s.polygon):
+            assert m.E * m.thickness == pytest.approx(s.membrane_rigidity, rel=1e-12)
+        a = s.facet_size
+        assert s.membrane_rigidity == pytest.approx(2 * k.bar / (math.sqrt(3) * a), rel=1e-12)
+        assert s.facet.bending_rigidity == pytest.approx(100 * k.crease * a, rel=1e-12)
+
+
+def test_richardson_recovers_known_limit():
+    hs = [0.4, 0.2, 0.1]
+    r = richardson([3.0 + 2 * h**2 for h in hs], hs)
+    assert r.extrapolated == pytest.approx(3.0, rel=1e-12)
+    assert r.order == pytest.approx(2.0, rel=1e-9)
+    with pytest.raises(ValueError, match="sizes"):
+        richardson([1, 2, 3], [0.4, 0.3, 0.1])
+
+
+@pytest.mark.parametrize("N,lam,L0", DESIGNS)
+def test_bend_stiffer_in_extended_state(N, lam, L0):
+    d = KreslingDesign.from_mm(N, 30, L0, lam)
+    kb = [kresling_bend_fe(d, s, h=12e-3, strip_width=3e-3, min_elements_across=1)
+          for s in (0, 1)]
+    assert kb[0].K_B_Nm_per_rad > 0
+    assert kb[1].K_B_Nm_per_rad > kb[0].K_B_Nm_per_rad
+    assert sum(kb[1].energy_fraction.values()) == pytest.approx(1.0, rel=1e-9)
+
+
+def test_cli_two_ranks_only_rank0_prints():
+    exe = pathlib.Path(sys.executable)
+    cmd = [str(exe.with_name("mpiexec")), "-n", "2", str(exe), "-c",
+           "import sys; from comparison.cli import main; sys.exit(main())", "bend",
+           "--model", "shell-fe", "--N", "8", "--lam", "0.8", "--L0", "30", "--state", "1",
+           "--h", "12", "--strip-width", "3", "--json"]
+    out = subprocess.run(cmd, capture_output=True, text=True, timeout=300,
+                         cwd=pathlib.Path(__file__).parents[2])
+    assert out.returncode == 0, out.stderr
+    payload = json.loads(out.stdout)  # a single JSON document: only rank 0 printed
+    assert payload["model"] == "shell-fe" and payload["mpi_ranks"] == 2
+    assert payload["K_B_Nm_per_rad"] > 0 and payload["n_dofs"] > 0
+    assert payload["h_mm"] == 12 and payload["strip_width_mm"] == 3
+
+
+def test_cli_without_fe_stack_says_how_to_install(monkeypatch, capsys):
+    from comparison.cli import main
+    from comparison.commands import _bend_fe
+
+    monkeypatch.setattr(_bend_fe, "_fe_available", lambda: False)
+    code = main(["bend", "--model", "shell-fe", "--N", "8", "--lam", "0.8", "--L0", "30",
+                 "--state", "1"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2
+    assert len(err) == 1 and "pip install -e '.[fe]'" in err[0]
