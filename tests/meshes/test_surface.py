@@ -144,6 +144,9 @@ def test_every_named_region_exists_and_is_not_empty(slit_mesh):
                 "end_polygon_0", "middle_polygon_1", "end_polygon_2", "middle_polygon_3",
                 "end_polygon_4"}
     assert set(counts) == expected
+    tags = slit_mesh.group_tags  # fixed tags documented in docs/meshes.md
+    assert [tags[g] for g in ("facet", "crease_valley", "crease_mountain",
+                              "crease_facet_polygon", "end_polygon_0")] == [1, 2, 3, 4, 5]
     assert all(n > 0 for n in counts.values())
     assert sum(counts.values()) == slit_mesh.n_triangles
     assert all(n > 0 for n in slit_mesh.region_counts().values())
