@@ -1,0 +1,63 @@
+"""A small on-disk cache of JSON results, written as each result is computed.
+
+A long run that is interrupted keeps every finished item; the next run with the same
+inputs picks them up instead of computing them again.  Keys are JSON-serializable
+dicts; the package version is part of every key so that results of other code are
+never reused.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from ._io import atomic_write_text
+
+CACHE_VERSION = "2"
+
+
+class ResultCache:
+    """JSON results keyed by their inputs; ``directory=None`` disables caching."""
+
+    def __init__(self, directory: str | Path | None) -> None:
+        self.directory = None if directory is None else Path(directory)
+        self.hits = 0
+        self.misses = 0
+
+    def _path(self, key: dict) -> Path:
+        blob = json.dumps({"v": CACHE_VERSION, **key}, sort_keys=True, default=str)
+        digest = hashlib.sha256(blob.encode()).hexdigest()[:24]
+        return self.directory / f"{digest}.json"
+
+    def get(self, key: dict, compute: Callable[[], Any]) -> Any:
+        if self.directory is None:
+            self.misses += 1
+            return compute()
+        path = self._path(key)
+        if path.exists():
+            try:
+                stored = json.loads(path.read_text())
+                self.hits += 1
+                return stored["value"]
+            except (json.JSONDecodeError, KeyError):
+                path.unlink(missing_ok=True)
+        value = compute()
+        self.misses += 1
+        atomic_write_text(path, json.dumps({"key": key, "value": value}, default=_jsonable))
+        return value
+
+
+def _jsonable(x):
+    try:
+        import numpy as np
+
+        if isinstance(x, np.generic):
+            return x.item()
+        if isinstance(x, np.ndarray):
+            return x.tolist()
+    except ImportError:  # pragma: no cover
+        pass
+    raise TypeError(f"not JSON serializable: {type(x)}")

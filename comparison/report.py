@@ -1,0 +1,637 @@
+"""The comparison report: bar-hinge against shell FE against experiment.
+
+``build_report(out_dir)`` computes every section, then writes ``out_dir`` at once:
+``index.html`` (one self-contained page), ``results.json`` (every number on the page,
+with units in the keys), CSV tables, figures and ``vtk/``.  The output directory is
+replaced atomically: a failed run never leaves a half-written report over a good one.
+Every computed item is cached as it finishes (``<out_dir>/../.<name>-cache/``), so an
+interrupted run resumes where it stopped.
+"""
+
+from __future__ import annotations
+
+import csv
+import html
+import io
+import json
+import math
+import platform
+import sys
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from bar_hinge.design import PAPER_TABLE, TABLE_DESIGNS, KreslingDesign
+
+from ._cache import ResultCache
+from ._io import atomic_directory
+from .scene import Scene, default_scenes, public, run_bar_hinge_case
+
+__all__ = ["ReportConfig", "build_report"]
+
+
+@dataclass(frozen=True)
+class ReportConfig:
+    """What the report computes.
+
+    ``quick`` uses coarse settings (tests; under a minute).  ``fe`` runs the shell FE
+    reference (default: when it is installed).
+    """
+
+    quick: bool = False
+    fe: bool | None = None
+    fe_h_mm: tuple[float, ...] = (4.0, 2.8284271247461903, 2.0)
+    fe_strip_width_mm: float = 1.0
+    sweep: bool = True
+    arm: bool = True
+    pictures: bool = True
+
+    def resolved(self) -> ReportConfig:
+        from dataclasses import replace
+
+        from .commands._fe_check import fe_available
+
+        cfg = self
+        if cfg.fe is None:
+            cfg = replace(cfg, fe=fe_available())
+        if cfg.quick:
+            cfg = replace(cfg, fe_h_mm=(8.0,))
+        return cfg
+
+
+@dataclass
+class Section:
+    key: str
+    title: str
+    html: list[str] = field(default_factory=list)
+    data: dict = field(default_factory=dict)
+    tables: dict[str, list[dict]] = field(default_factory=dict)
+
+
+class _Progress:
+    def __init__(self, total: int, enabled: bool) -> None:
+        self.bar = None
+        if enabled:
+            from tqdm import tqdm
+
+            self.bar = tqdm(total=total, desc="report", unit="item", file=sys.stderr,
+                            dynamic_ncols=True)
+
+    def step(self, label: str) -> None:
+        if self.bar is not None:
+            self.bar.set_postfix_str(label[:40])
+            self.bar.update(1)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
+def _key(N, lam, L0):
+    return f"N={N}, lam={lam}, L0={L0:g} mm"
+
+
+# ---------------------------------------------------------------- computations
+def _bar_hinge_entry(scene: Scene, test: str, state: int) -> dict:
+    from .scene import Case
+
+    states = (state,) if test == "snap" else (state, state)
+    return public(run_bar_hinge_case(scene, Case(test, states)))
+
+
+def _fe_entry(design: KreslingDesign, state: int, h_mm: float, w_mm: float,
+              **kwargs) -> dict:
+    from shell_fe.kresling_bend import kresling_bend_fe
+
+    r = kresling_bend_fe(design, state, h=h_mm * 1e-3, strip_width=w_mm * 1e-3, **kwargs)
+    return {"K_B_Nm_per_rad": r.K_B_Nm_per_rad, "n_dofs": r.n_dofs,
+            "n_triangles": r.n_triangles, "h_mm": r.h_mm, "strip_width_mm": r.strip_width_mm,
+            "mesh_time_s": r.mesh_time_s, "solve_time_s": r.solve_time_s,
+            "runtime_s": r.runtime_s, "energy_fraction": r.energy_fraction}
+
+
+def _richardson(values, sizes) -> dict:
+    from shell_fe.kresling_bend import richardson
+
+    r = richardson(values, sizes)
+    return {"extrapolated_Nm_per_rad": r.extrapolated, "order": r.order,
+            "rel_error": r.rel_error}
+
+
+def _rel(a: float | None, b: float | None) -> float | None:
+    if a is None or b is None or b == 0:
+        return None
+    return a / b - 1.0
+
+
+# ---------------------------------------------------------------- the sections
+def _section_table(cfg: ReportConfig, cache: ResultCache, prog: _Progress, fig_dir: Path,
+                   results: dict) -> Section:
+    from . import figures
+
+    sec = Section("table", "1. The Table: experiment, paper, bar-hinge and shell FE")
+    scenes = {(s.design.N, s.design.lam, round(s.design.L0 * 1e3, 6)): s
+              for s in default_scenes()}
+    rows, curves, fe_runs = [], [], {}
+    for key in TABLE_DESIGNS:
+        scene = scenes[key]
+        N, lam, L0 = key
+        bh = {}
+        for state in (1, 0):
+            bh[state] = cache.get({"what": "bh_bend", "scene": scene.name, "state": state,
+                                   "settings": repr(scene.bar_hinge)},
+                                  lambda st=state, sc=scene: _bar_hinge_entry(sc, "bend", st))
+            prog.step(f"bar-hinge {key} ({state})")
+        snap = cache.get({"what": "bh_snap", "scene": scene.name,
+                          "settings": repr(scene.bar_hinge)},
+                         lambda sc=scene: _bar_hinge_entry(sc, "snap", 1))
+        prog.step(f"snap {key}")
+        fe = {}
+        if cfg.fe:
+            for state in (1, 0):
+                runs = []
+                for h in cfg.fe_h_mm:
+                    runs.append(cache.get(
+                        {"what": "fe_bend", "design": key, "state": state, "h_mm": h,
+                         "w_mm": cfg.fe_strip_width_mm},
+                        lambda st=state, h=h, d=scene.design: _fe_entry(
+                            d, st, h, cfg.fe_strip_width_mm)))
+                    prog.step(f"FE {key} ({state}) h={h:.2g}")
+                entry = {"runs": runs, "K_B_Nm_per_rad": runs[-1]["K_B_Nm_per_rad"]}
+                if len(runs) == 3:
+                    rich = _richardson([r["K_B_Nm_per_rad"] for r in runs], cfg.fe_h_mm)
+                    entry.update(rich)
+                    entry["K_B_Nm_per_rad"] = rich["extrapolated_Nm_per_rad"]
+                fe[state] = entry
+            fe_runs[key] = fe
+        exp1, exp0 = PAPER_TABLE[key]["exp1"], PAPER_TABLE[key]["exp0"]
+        paper1, paper0 = PAPER_TABLE[key]["bh"]
+        k1, k0 = bh[1]["K_B_Nm_per_rad"], bh[0]["K_B_Nm_per_rad"]
+        f1 = fe[1]["K_B_Nm_per_rad"] if fe else None
+        f0 = fe[0]["K_B_Nm_per_rad"] if fe else None
+        row = {
+            "design": _key(N, lam, L0), "N": N, "lam": lam, "L0_mm": L0,
+            "exp_K_B1_Nm_per_rad": exp1[0], "exp_K_B1_std": exp1[1],
+            "exp_K_B0_Nm_per_rad": exp0[0], "exp_K_B0_std": exp0[1],
+            "exp_ratio": PAPER_TABLE[key]["ratio_exp"][0],
+            "paper_bh_K_B1_Nm_per_rad": paper1, "paper_bh_K_B0_Nm_per_rad": paper0,
+            "paper_bh_ratio": PAPER_TABLE[key]["ratio_bh"][0],
+            "bh_K_B1_Nm_per_rad": k1, "bh_K_B0_Nm_per_rad": k0, "bh_ratio": k1 / k0,
+            "bh_K_B1_tangent_Nm_per_rad": bh[1]["K_B_tangent_Nm_per_rad"],
+            "bh_K_B0_tangent_Nm_per_rad": bh[0]["K_B_tangent_Nm_per_rad"],
+            "bh_K_B1_secant_Nm_per_rad": bh[1]["K_B_secant_Nm_per_rad"],
+            "bh_K_B0_secant_Nm_per_rad": bh[0]["K_B_secant_Nm_per_rad"],
+            "fe_K_B1_Nm_per_rad": f1, "fe_K_B0_Nm_per_rad": f0,
+            "fe_ratio": (f1 / f0) if fe else None,
+            "fe_K_B1_rel_discretization_error": fe[1].get("rel_error") if fe else None,
+            "fe_K_B0_rel_discretization_error": fe[0].get("rel_error") if fe else None,
+            "bh_vs_exp_K_B1": _rel(k1, exp1[0]), "bh_vs_exp_K_B0": _rel(k0, exp0[0]),
+            "bh_vs_exp_ratio": _rel(k1 / k0, PAPER_TABLE[key]["ratio_exp"][0]),
+            "bh_vs_paper_bh_K_B1": _rel(k1, paper1), "bh_vs_paper_bh_K_B0": _rel(k0, paper0),
+            "fe_vs_exp_K_B1": _rel(f1, exp1[0]), "fe_vs_exp_K_B0": _rel(f0, exp0[0]),
+            "fe_vs_exp_ratio": _rel(f1 / f0, PAPER_TABLE[key]["ratio_exp"][0]) if fe else None,
+            "bh_vs_fe_K_B1": _rel(k1, f1), "bh_vs_fe_K_B0": _rel(k0, f0),
+            "bh_vs_fe_ratio": _rel(k1 / k0, f1 / f0) if fe else None,
+            "F_snap_N": snap["F_snap_N"], "bistable": snap["bistable"],
+        }
+        rows.append(row)
+        curves.append({"label": _key(N, lam, L0), "states": {
+            s: {"bh_angle": bh[s]["angle_rad"], "bh_moment": bh[s]["M_Nm"],
+                "fe_K_B": fe[s]["K_B_Nm_per_rad"] if fe else None,
+                "exp": (exp1 if s == 1 else exp0)} for s in (0, 1)}})
+        results.setdefault("bar_hinge", {})[row["design"]] = {"bend": bh, "snap": snap}
+        if fe:
+            results.setdefault("shell_fe", {})[row["design"]] = fe
+    sec.data = {"rows": rows}
+    sec.tables["table"] = rows
+    img = figures.moment_angle_figure(curves, fig_dir / "moment_angle.png")
+    snap_img = figures.snap_figure(
+        [{"label": _key(*k), "u_mm": results["bar_hinge"][_key(*k)]["snap"]["u_mm"],
+          "F_N": results["bar_hinge"][_key(*k)]["snap"]["F_N"],
+          "F_snap_N": results["bar_hinge"][_key(*k)]["snap"]["F_snap_N"]}
+         for k in TABLE_DESIGNS], fig_dir / "snap_through.png")
+
+    def f(x, nd=3):
+        return "&ndash;" if x is None else f"{x:.{nd}f}"
+
+    def pct(x):
+        return "&ndash;" if x is None else f"{100 * x:+.1f}%"
+
+    head = ("<tr><th rowspan=2>design</th><th colspan=3>experiment</th>"
+            "<th colspan=3>paper bar-hinge</th><th colspan=3>our bar-hinge</th>"
+            "<th colspan=3>our shell FE</th></tr><tr>" + "<th>K_B(1)</th><th>K_B(0)</th>"
+            "<th>ratio</th>" * 4 + "</tr>")
+    body = []
+    for r in rows:
+        body.append(
+            f"<tr><td>{r['design']}</td>"
+            f"<td>{r['exp_K_B1_Nm_per_rad']:.2f} &plusmn; {r['exp_K_B1_std']:.2f}</td>"
+            f"<td>{r['exp_K_B0_Nm_per_rad']:.2f} &plusmn; {r['exp_K_B0_std']:.2f}</td>"
+            f"<td>{r['exp_ratio']:.1f}</td>"
+            f"<td>{r['paper_bh_K_B1_Nm_per_rad']:.2f}</td>"
+            f"<td>{r['paper_bh_K_B0_Nm_per_rad']:.2f}</td><td>{r['paper_bh_ratio']:.1f}</td>"
+            f"<td>{f(r['bh_K_B1_Nm_per_rad'])}</td><td>{f(r['bh_K_B0_Nm_per_rad'])}</td>"
+            f"<td>{f(r['bh_ratio'], 2)}</td>"
+            f"<td>{f(r['fe_K_B1_Nm_per_rad'])}</td><td>{f(r['fe_K_B0_Nm_per_rad'])}</td>"
+            f"<td>{f(r['fe_ratio'], 2)}</td></tr>")
+    err_head = ("<tr><th>design</th><th>bar-hinge vs exp. K_B(1) / K_B(0) / ratio</th>"
+                "<th>shell FE vs exp.</th><th>bar-hinge vs shell FE</th>"
+                "<th>bar-hinge vs paper's bar-hinge</th><th>FE discretization error (1) / (0)"
+                "</th></tr>")
+    err_body = [
+        f"<tr><td>{r['design']}</td>"
+        f"<td>{pct(r['bh_vs_exp_K_B1'])} / {pct(r['bh_vs_exp_K_B0'])} / "
+        f"{pct(r['bh_vs_exp_ratio'])}</td>"
+        f"<td>{pct(r['fe_vs_exp_K_B1'])} / {pct(r['fe_vs_exp_K_B0'])} / "
+        f"{pct(r['fe_vs_exp_ratio'])}</td>"
+        f"<td>{pct(r['bh_vs_fe_K_B1'])} / {pct(r['bh_vs_fe_K_B0'])} / "
+        f"{pct(r['bh_vs_fe_ratio'])}</td>"
+        f"<td>{pct(r['bh_vs_paper_bh_K_B1'])} / {pct(r['bh_vs_paper_bh_K_B0'])}</td>"
+        f"<td>{_fmt_abs_pct(r['fe_K_B1_rel_discretization_error'])} / "
+        f"{_fmt_abs_pct(r['fe_K_B0_rel_discretization_error'])}</td></tr>"
+        for r in rows]
+    fe_note = (f"Shell FE: linear response, Richardson extrapolation over h = "
+               f"{', '.join(f'{h:.3g}' for h in cfg.fe_h_mm)} mm, strip width "
+               f"{cfg.fe_strip_width_mm:g} mm." if cfg.fe and len(cfg.fe_h_mm) == 3 else
+               (f"Shell FE: one coarse mesh, h = {cfg.fe_h_mm[0]:g} mm (quick report, not "
+                "mesh-converged)." if cfg.fe else "Shell FE: not installed, not run."))
+    sec.html += [
+        "<p>K_B in N m/rad. Bar-hinge K_B: slope of the moment-angle curve over 0-5 mm "
+        "(<code>docs/bend.md</code>); tangent and 5 mm secant are in <code>table.csv</code>. "
+        f"{fe_note}</p>",
+        f"<table>{head}{''.join(body)}</table>",
+        "<h3>Relative differences</h3>",
+        f"<table>{err_head}{''.join(err_body)}</table>",
+        "<h3>Moment against bending angle (paper Fig. 4a)</h3>",
+        "<p>Solid: bar-hinge (nonlinear). Dashed: shell FE (linear). Dotted with band: the "
+        "experimental slope, mean &plusmn; standard deviation (the paper gives slopes, not "
+        "the curves).</p>",
+        f'<img src="{img}" alt="moment-angle curves">',
+        "<h3>Axial snap-through (bar-hinge)</h3>",
+        f'<img src="{snap_img}" alt="snap-through paths">',
+        _html_table([{"design": r["design"], "F_snap [N]": r["F_snap_N"],
+                      "bistable": r["bistable"]} for r in rows]),
+    ]
+    sec.data["fe_runs"] = {_key(*k): v for k, v in fe_runs.items()}
+    return sec
+
+
+def _fmt_abs_pct(x):
+    return "&ndash;" if x is None or (isinstance(x, float) and math.isnan(x)) else \
+        f"{100 * abs(x):.2f}%"
+
+
+def _section_accuracy(cfg: ReportConfig, cache: ResultCache, prog: _Progress, fig_dir: Path,
+                      table: Section) -> Section:
+    from . import figures
+    from .studies import bar_hinge_accuracy_vs_time
+
+    sec = Section("accuracy", "2. Error against run time")
+    key = (8, 0.8, 15.0)
+    d = KreslingDesign.from_mm(key[0], 30.0, key[2], key[1])
+    steps = (1, 2, 4, 8) if cfg.quick else (1, 2, 3, 4, 6, 8, 12, 20)
+    bh_series = []
+    for state in (1, 0):
+        res = cache.get({"what": "bh_accuracy", "design": key, "state": state, "steps": steps},
+                        lambda s=state: bar_hinge_accuracy_vs_time(
+                            d, s, steps=steps, repeats=1 if cfg.quick else 3))
+        prog.step(f"bar-hinge accuracy ({state})")
+        bh_series.append({"label": f"{_key(*key)} ({state})", **res})
+    fe_series = []
+    runs = table.data.get("fe_runs", {})
+    for design, per_state in runs.items():
+        for state, entry in per_state.items():
+            if "extrapolated_Nm_per_rad" not in entry:
+                continue
+            ref = entry["extrapolated_Nm_per_rad"]
+            rows = [{"h_mm": r["h_mm"], "n_dofs": r["n_dofs"], "time_s": r["runtime_s"],
+                     "K_B_Nm_per_rad": r["K_B_Nm_per_rad"],
+                     "rel_error": abs(r["K_B_Nm_per_rad"] / ref - 1)} for r in entry["runs"]]
+            fe_series.append({"label": f"{design} ({state})", "extrapolated": ref,
+                              "rows": rows})
+    img = figures.error_vs_time_figure(bh_series, fe_series[:2], fig_dir / "error_vs_time.png")
+    sec.html.append(
+        "<p>Bar-hinge: K_B against its own 40-step, rtol = 1e-12 value over the number of load "
+        "steps (Simpson's rule on the moment-angle curve converges as O(step^4)). Shell FE: "
+        "K_B against the Richardson-extrapolated value over the mesh sequence. The two "
+        "references differ (the models differ); this figure shows what accuracy each model "
+        "buys per second relative to its own converged answer. Section 1 compares the "
+        "converged answers.</p>")
+    sec.html.append(f'<img src="{img}" alt="error against time">')
+    bh_rows = [{"series": s["label"], **r} for s in bh_series for r in s["rows"]]
+    sec.html.append(_html_table(bh_rows, ("series", "kind", "steps", "rtol", "K_B_Nm_per_rad",
+                                          "rel_error", "time_s", "iterations")))
+    if fe_series:
+        conv = figures.fe_convergence_figure(fe_series, fig_dir / "fe_convergence.png")
+        fe_rows = [{"series": s["label"], **r} for s in fe_series for r in s["rows"]]
+        sec.html += ["<h3>Shell FE mesh sequence</h3>", f'<img src="{conv}" alt="FE">',
+                     _html_table(fe_rows, ("series", "h_mm", "n_dofs", "K_B_Nm_per_rad",
+                                           "rel_error", "time_s"))]
+        sec.tables["accuracy_fe"] = fe_rows
+    sec.tables["accuracy_bar_hinge"] = bh_rows
+    sec.data = {"bar_hinge": bh_series, "shell_fe": fe_series}
+    return sec
+
+
+def _section_stability(cfg: ReportConfig, cache: ResultCache, prog: _Progress) -> Section:
+    from .studies import stability_study
+
+    sec = Section("stability", "3. Numerical stability on stiff and extreme cases")
+    res = cache.get({"what": "bh_stability", "quick": cfg.quick},
+                    lambda: stability_study(quick=cfg.quick))
+    prog.step("bar-hinge stability")
+    cols = ("case", "state", "N", "lam", "L0_mm", "status", "K_B_Nm_per_rad",
+            "K_B_change_from_previous", "iterations", "max_residual_N", "condition", "error")
+    sec.html += [
+        "<p>Bar-hinge, three-point bend. Ratio scan: rigidity of the ordinary bars over the "
+        "crease stiffness from 1e3 to 1e9 (mountain bars kept at 1e3 k_c). "
+        "<i>K_B change</i> is the relative change from the previous ratio: K_B converges as "
+        "the facets become inextensible. Condition: 2-norm condition number of the free-free "
+        "tangent at y = 0. Every case ends converged with a finite K_B or with a clear "
+        "error.</p>",
+        "<h3>Bar rigidity / crease stiffness</h3>", _html_table(res["ratio_scan"], cols),
+        "<h3>Designs near the limits</h3>", _html_table(res["extreme_designs"], cols)]
+    sec.tables["stability_bar_hinge"] = res["ratio_scan"] + res["extreme_designs"]
+    sec.data = {"bar_hinge": res}
+    if cfg.fe:
+        fe_rows = cache.get({"what": "fe_stability", "quick": cfg.quick},
+                            lambda: _fe_stability(cfg))
+        prog.step("FE stability")
+        sec.html += ["<h3>Shell FE: thin strips and stiffness contrast</h3>",
+                     "<p>(8, 0.8, 15) at state (0). Strip width at fixed crease stiffness per "
+                     "unit length, and the facet bending stiffness over the crease stiffness "
+                     "(<code>facet_bending_factor</code>).</p>",
+                     _html_table(fe_rows)]
+        sec.tables["stability_fe"] = fe_rows
+        sec.data["shell_fe"] = fe_rows
+    return sec
+
+
+def _fe_stability(cfg: ReportConfig) -> list[dict]:
+    d = KreslingDesign.from_mm(8, 30.0, 15.0, 0.8)
+    h = 8.0 if cfg.quick else 4.0
+    cases = [("strip width", {"w_mm": w}) for w in ((0.5, 1.0) if cfg.quick
+                                                    else (0.25, 0.5, 1.0, 2.0))]
+    cases += [("facet/crease bending contrast", {"w_mm": 1.0, "facet_bending_factor": c})
+              for c in ((1e2, 1e4) if cfg.quick else (1e1, 1e2, 1e3, 1e4, 1e6))]
+    rows = []
+    for label, kw in cases:
+        w = kw.pop("w_mm")
+        row = {"case": label, "state": 0, "h_mm": h, "strip_width_mm": w, **kw}
+        try:
+            e = _fe_entry(d, 0, h, w, **kw)
+            ok = math.isfinite(e["K_B_Nm_per_rad"]) and e["K_B_Nm_per_rad"] > 0
+            row |= {"status": "converged" if ok else "non-finite",
+                    "K_B_Nm_per_rad": e["K_B_Nm_per_rad"], "n_dofs": e["n_dofs"],
+                    "time_s": e["runtime_s"]}
+        except Exception as exc:  # noqa: BLE001 - the report records any failure
+            row |= {"status": "error", "error": f"{type(exc).__name__}: {exc}"}
+        rows.append(row)
+    return rows
+
+
+def _section_calibration(cfg: ReportConfig, cache: ResultCache, prog: _Progress) -> Section:
+    from .studies import calibration_study
+
+    sec = Section("calibration", "4. Calibration uncertainty: k_c = 0.047 &plusmn; 0.011 N/rad")
+    designs = TABLE_DESIGNS[:2] if cfg.quick else TABLE_DESIGNS
+    rows = cache.get({"what": "bh_calibration", "designs": designs},
+                     lambda: calibration_study(designs))
+    prog.step("calibration")
+    sec.html += [
+        "<p>Bar-hinge. <i>all</i>: every stiffness category is a multiple of k_c as Section "
+        "3.1 defines them, so K_B scales with k_c and the ratio is unchanged. <i>hinges</i>: "
+        "only hinge stiffnesses follow k_c; bars keep 4700 N and 47 N.</p>",
+        _html_table(rows)]
+    sec.tables["calibration_bar_hinge"] = rows
+    sec.data = {"bar_hinge": rows}
+    if cfg.fe:
+        fe_rows = cache.get({"what": "fe_calibration", "quick": cfg.quick},
+                            lambda: _fe_calibration(cfg))
+        prog.step("FE calibration")
+        sec.html += ["<h3>Shell FE</h3>",
+                     "<p>Strip and facet properties derived from the same categories "
+                     "(<code>docs/shell_fe.md</code>), coarse mesh.</p>", _html_table(fe_rows)]
+        sec.tables["calibration_fe"] = fe_rows
+        sec.data["shell_fe"] = fe_rows
+    return sec
+
+
+def _fe_calibration(cfg: ReportConfig) -> list[dict]:
+    from bar_hinge.kresling import KreslingStiffness
+
+    from .studies import KF_MEAN, KF_STD
+
+    h = 8.0 if cfg.quick else 4.0
+    designs = TABLE_DESIGNS[:1] if cfg.quick else TABLE_DESIGNS
+    rows = []
+    for N, lam, L0 in designs:
+        d = KreslingDesign.from_mm(N, 30.0, L0, lam)
+        for kf in (KF_MEAN - KF_STD, KF_MEAN, KF_MEAN + KF_STD):
+            stiff = KreslingStiffness(crease=kf)
+            k1 = _fe_entry(d, 1, h, cfg.fe_strip_width_mm, stiffness=stiff)["K_B_Nm_per_rad"]
+            k0 = _fe_entry(d, 0, h, cfg.fe_strip_width_mm, stiffness=stiff)["K_B_Nm_per_rad"]
+            rows.append({"N": N, "lam": lam, "L0_mm": L0, "h_mm": h, "kf_N_per_rad": kf,
+                         "K_B1_Nm_per_rad": k1, "K_B0_Nm_per_rad": k0, "ratio": k1 / k0})
+    return rows
+
+
+def _section_pictures(cfg: ReportConfig, prog: _Progress, out: Path) -> Section:
+    from .render import render_module_pictures
+
+    sec = Section("pictures", "5. Pictures")
+    key = (8, 0.8, 15.0)
+    d = KreslingDesign.from_mm(key[0], 30.0, key[2], key[1])
+    pics = render_module_pictures(d, out / "figures", out / "vtk", fe=cfg.fe,
+                                  quick=cfg.quick)
+    prog.step("pictures")
+    for p in pics:
+        sec.html.append(f'<figure><img src="{p["data_uri"]}" alt="{html.escape(p["title"])}">'
+                        f"<figcaption>{html.escape(p['title'])}</figcaption></figure>")
+    sec.data = {"pictures": [{k: v for k, v in p.items() if k != "data_uri"} for p in pics]}
+    return sec
+
+
+def _section_sweep(cfg: ReportConfig, cache: ResultCache, prog: _Progress,
+                   out: Path) -> Section | None:
+    try:
+        from .sweep import report_sweep
+    except ImportError:
+        return None
+    sec = Section("sweep", "6. Parametric study (bar-hinge)")
+    res = report_sweep(out / "figures", quick=cfg.quick, cache=cache)
+    prog.step("sweep")
+    sec.html += res["html"]
+    sec.data = res["data"]
+    sec.tables["sweep"] = res["rows"]
+    return sec
+
+
+def _section_arm(cfg: ReportConfig, prog: _Progress, out: Path) -> Section | None:
+    try:
+        from bar_hinge.arm import report_summary
+
+        from .arm_figures import fig7_shapes, plot_arm_configurations, write_arm_vtk
+    except ImportError:
+        return None
+    import base64
+
+    sec = Section("arm", "7. The tendon-driven arm (kinematic model)")
+    summary = report_summary()
+    png = out / "figures" / "arm_configurations.png"
+    plot_arm_configurations(png)
+    write_arm_vtk(out / "vtk" / "arm_configurations.vtk", fig7_shapes())
+    prog.step("arm")
+    uri = "data:image/png;base64," + base64.b64encode(png.read_bytes()).decode()
+    rows = []
+    for config, entry in summary.get("configurations", {}).items():
+        levels = entry.get("levels", entry.get("rows", [])) if isinstance(entry, dict) else entry
+        for level in levels:
+            tip = level.get("tip_mm")
+            rows.append({"configuration": config,
+                         "n0": entry.get("n0") if isinstance(entry, dict) else config.count("0"),
+                         "dl_mm": level.get("dl_mm"),
+                         "tip_x_mm": tip[0] if tip else None,
+                         "tip_z_mm": tip[2] if tip else None,
+                         "theta_deg": level.get("theta_deg")})
+    sec.html += ["<p>The paper's arm: three modules of N = 10, lam = 0.9, L0 = 15 mm, "
+                 "R = 30 mm; tendons at d = 32 mm; dl_i = 0, 8 n0, 14 n0, 20 n0 mm (paper "
+                 "Fig. 7). Constant-curvature joints, straight links (<code>docs/arm.md"
+                 "</code>).</p>", f'<img src="{uri}" alt="arm">', _html_table(rows)]
+    sec.tables["arm"] = rows
+    sec.data = summary
+    return sec
+
+
+# ---------------------------------------------------------------- HTML / output
+def _fmt(v: Any) -> str:
+    if v is None:
+        return "&ndash;"
+    if isinstance(v, bool):
+        return "yes" if v else "no"
+    if isinstance(v, float):
+        if math.isnan(v):
+            return "nan"
+        if v != 0 and (abs(v) < 1e-3 or abs(v) >= 1e5):
+            return f"{v:.3e}"
+        return f"{v:.4g}"
+    if isinstance(v, dict | list):
+        return html.escape(json.dumps(v)[:80])
+    return html.escape(str(v))
+
+
+def _html_table(rows: list[dict], columns: tuple[str, ...] | None = None) -> str:
+    if not rows:
+        return "<p>(no rows)</p>"
+    if columns is None:
+        columns = tuple(dict.fromkeys(k for r in rows for k in r))
+    head = "".join(f"<th>{html.escape(c)}</th>" for c in columns)
+    body = "".join("<tr>" + "".join(f"<td>{_fmt(r.get(c))}</td>" for c in columns) + "</tr>"
+                   for r in rows)
+    return f"<table><tr>{head}</tr>{body}</table>"
+
+
+CSS = """
+body{font-family:system-ui,sans-serif;max-width:1400px;margin:2em auto;padding:0 1em;
+color:#222;line-height:1.4}
+table{border-collapse:collapse;margin:0.6em 0 1.2em;font-size:0.82em}
+th,td{border:1px solid #ccc;padding:3px 6px;text-align:right}
+th{background:#f0f3f7} td:first-child{text-align:left}
+img{max-width:100%;border:1px solid #eee;margin:0.4em 0}
+figure{display:inline-block;margin:0.4em;max-width:32%} figcaption{font-size:0.8em}
+h2{border-bottom:2px solid #4a6fa5;padding-bottom:0.2em;margin-top:2em}
+code{background:#f4f4f4;padding:0 3px}
+.meta{color:#666;font-size:0.85em}
+"""
+
+
+def _write_csv(path: Path, rows: list[dict]) -> None:
+    columns = list(dict.fromkeys(k for r in rows for k in r))
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=columns, extrasaction="ignore")
+    w.writeheader()
+    for r in rows:
+        w.writerow({k: (json.dumps(v) if isinstance(v, dict | list) else v)
+                    for k, v in r.items()})
+    path.write_text(buf.getvalue())
+
+
+def build_report(out_dir: str | Path, config: ReportConfig | None = None, *,
+                 progress: bool = True, cache_dir: str | Path | None | bool = True,
+                 log: Callable[[str], None] | None = None) -> dict:
+    """Compute and write the report; returns the ``results.json`` content."""
+    cfg = (config or ReportConfig()).resolved()
+    out_dir = Path(out_dir)
+    if cache_dir is True:
+        cache_dir = out_dir.resolve().parent / f".{out_dir.name}-cache" / (
+            "quick" if cfg.quick else "full")
+    cache = ResultCache(cache_dir or None)
+    t0 = time.perf_counter()
+    n_fe = (len(TABLE_DESIGNS) * 2 * len(cfg.fe_h_mm) + 2) if cfg.fe else 0
+    prog = _Progress(total=len(TABLE_DESIGNS) * 3 + 2 + 1 + 1 + 1 + 2 + n_fe, enabled=progress)
+    try:
+        with atomic_directory(out_dir) as tmp:
+            fig_dir = tmp / "figures"
+            (tmp / "vtk").mkdir(parents=True)
+            results: dict = {}
+            sections = []
+            table = _section_table(cfg, cache, prog, fig_dir, results)
+            sections.append(table)
+            sections.append(_section_accuracy(cfg, cache, prog, fig_dir, table))
+            sections.append(_section_stability(cfg, cache, prog))
+            sections.append(_section_calibration(cfg, cache, prog))
+            if cfg.pictures:
+                sections.append(_section_pictures(cfg, prog, tmp))
+            if cfg.sweep:
+                s = _section_sweep(cfg, cache, prog, tmp)
+                if s is not None:
+                    sections.append(s)
+            if cfg.arm:
+                s = _section_arm(cfg, prog, tmp)
+                if s is not None:
+                    sections.append(s)
+            runtime = time.perf_counter() - t0
+            meta = {"runtime_s": runtime, "quick": cfg.quick, "shell_fe": bool(cfg.fe),
+                    "fe_h_mm": list(cfg.fe_h_mm), "fe_strip_width_mm": cfg.fe_strip_width_mm,
+                    "python": platform.python_version(), "cache_hits": cache.hits,
+                    "cache_misses": cache.misses,
+                    "units": "lengths mm, K_B N m/rad, forces N, times s (keys say so)"}
+            doc = {"meta": meta, "sections": {s.key: s.data for s in sections},
+                   "models": results}
+            (tmp / "results.json").write_text(json.dumps(doc, indent=1, default=_json_default))
+            for s in sections:
+                for name, rows in s.tables.items():
+                    if rows:
+                        _write_csv(tmp / f"{name}.csv", rows)
+            body = "".join(f"<h2 id='{s.key}'>{s.title}</h2>" + "".join(s.html)
+                           for s in sections)
+            toc = " &middot; ".join(f"<a href='#{s.key}'>{s.title}</a>" for s in sections)
+            page = (
+                "<!DOCTYPE html><html><head><meta charset='utf-8'>"
+                "<title>Kresling modules: bar-hinge vs shell FE vs experiment</title>"
+                f"<style>{CSS}</style></head><body>"
+                "<h1>Kresling modules: bar-hinge model against shell FE and experiment</h1>"
+                f"<p class='meta'>Kaufmann &amp; Li, bistable Kresling modules. Generated in "
+                f"{runtime:.1f} s ({'quick' if cfg.quick else 'full'} report; shell FE "
+                f"{'on' if cfg.fe else 'off'}). Every number is in <code>results.json"
+                "</code>; tables as CSV beside this page; meshes and deformed shapes in "
+                f"<code>vtk/</code>.</p><p>{toc}</p>{body}</body></html>")
+            (tmp / "index.html").write_text(page)
+    finally:
+        prog.close()
+    return doc
+
+
+def _json_default(x):
+    try:
+        import numpy as np
+
+        if isinstance(x, np.generic):
+            return x.item()
+        if isinstance(x, np.ndarray):
+            return x.tolist()
+    except ImportError:  # pragma: no cover
+        pass
+    return str(x)
