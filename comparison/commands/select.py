@@ -1,0 +1,88 @@
+"""``kresling select``: the design with the largest stiffness ratio under constraints."""
+
+from __future__ import annotations
+
+import argparse
+import math
+
+from ._common import print_json
+
+NAME = "select"
+HELP = ("pick the design maximizing K_B(1)/K_B(0) under constraints from a sweep CSV "
+        "(or run the sweep) and explain the choice")
+
+
+def _range(text: str | None, name: str, unit: str = ""):
+    if text is None:
+        return None
+    parts = text.split(":")
+    try:
+        low, high = (float(s) for s in parts)
+    except ValueError:
+        raise ValueError(f"{name} must be low:high{unit}, got {text!r}") from None
+    if not (math.isfinite(low) and math.isfinite(high) and low <= high):
+        raise ValueError(f"{name} must be low:high with finite low <= high, got {text!r}")
+    return (low, high)
+
+
+def add_args(p: argparse.ArgumentParser) -> None:
+    from .sweep import add_config_args, add_grid_args, add_run_args
+
+    p.add_argument("--csv", default=None,
+                   help="sweep CSV to select from (default: run the grid given by --N --lam "
+                        "--L0 --R)")
+    g = p.add_argument_group("constraints")
+    g.add_argument("--min-L0", type=float, default=None,
+                   help="smallest contracted length L_(0) [mm] (bending freedom)")
+    g.add_argument("--min-F-snap", type=float, default=None,
+                   help="smallest axial snap-through force [N] (robustness to payloads)")
+    g.add_argument("--N-range", default=None, help="allowed N as low:high")
+    g.add_argument("--lam-range", default=None, help="allowed lam as low:high")
+    g.add_argument("--L0-range", default=None, help="allowed L_(0) as low:high [mm]")
+    g.add_argument("--bistable", action="store_true",
+                   help="only designs that stay contracted after the snap-through")
+    s = p.add_argument_group("sweep to run without --csv (defaults: the paper's grid)")
+    add_grid_args(s)
+    s.add_argument("--out", default=None, help="also keep the sweep in this CSV (resumable)")
+    add_config_args(p)
+    add_run_args(p)
+    p.add_argument("--json", action="store_true", help="print JSON")
+
+
+def constraints_from_args(args: argparse.Namespace):
+    from comparison.select import Constraints
+
+    if args.min_L0 is not None and not math.isfinite(args.min_L0):
+        raise ValueError(f"--min-L0 must be a finite length in mm, got {args.min_L0}")
+    if args.min_F_snap is not None and not math.isfinite(args.min_F_snap):
+        raise ValueError(f"--min-F-snap must be a finite force in N, got {args.min_F_snap}")
+    return Constraints(
+        min_L0_mm=args.min_L0, min_F_snap_N=args.min_F_snap,
+        N_range=_range(args.N_range, "--N-range"), lam_range=_range(args.lam_range, "--lam-range"),
+        L0_range_mm=_range(args.L0_range, "--L0-range", " [mm]"), bistable_only=args.bistable,
+    )
+
+
+def run(args: argparse.Namespace) -> int:
+    from comparison.select import explain, select_design, selection_payload
+    from comparison.sweep import read_sweep
+
+    constraints = constraints_from_args(args)
+    if args.csv is not None:
+        try:
+            _, rows = read_sweep(args.csv)
+        except FileNotFoundError:
+            raise ValueError(f"--csv: no such file {args.csv!r}") from None
+    else:
+        from .sweep import execute
+
+        result = execute(args, args.out)
+        if result is None:  # MPI worker rank
+            return 0
+        rows = result.rows
+    selection = select_design(rows, constraints)
+    if args.json:
+        print_json(selection_payload(selection))
+    else:
+        print(explain(selection))
+    return 0

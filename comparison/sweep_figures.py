@@ -1,0 +1,115 @@
+"""Figures of the parametric study (paper Figs. 4b, 4c and 5) from sweep rows.
+
+matplotlib is imported inside the functions (object-oriented API, no pyplot state), so
+importing this module costs nothing.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+__all__ = ["FIGURE_NAMES", "rank_correlation", "sweep_figures"]
+
+#: File names written by :func:`sweep_figures`.
+FIGURE_NAMES = {
+    "ratio": "sweep_stiffness_ratio.png",  # Fig. 4b
+    "snap": "sweep_snap_force.png",  # Fig. 4c
+    "facet": "sweep_facet_angle_ratio.png",  # Fig. 5
+}
+
+
+def rank_correlation(x: Sequence[float], y: Sequence[float]) -> float:
+    """Spearman's rank correlation coefficient of two samples (ties get mean ranks)."""
+    from scipy.stats import spearmanr
+
+    return float(spearmanr(np.asarray(x, float), np.asarray(y, float)).statistic)
+
+
+def _ok(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
+    return [r for r in rows if r["status"] == "ok"]
+
+
+def _map_figure(rows, column: str, label: str, title: str, path: Path, log: bool = False):
+    from matplotlib.colors import LogNorm, Normalize
+    from matplotlib.figure import Figure
+
+    Ns = sorted({r["N"] for r in rows})
+    values = np.array([r[column] for r in rows], dtype=float)
+    finite = values[np.isfinite(values)]
+    norm_cls = LogNorm if log and finite.min() > 0 else Normalize
+    norm = norm_cls(vmin=finite.min(), vmax=finite.max())
+    fig = Figure(figsize=(3.2 * len(Ns) + 1.2, 3.4), layout="constrained")
+    axes = fig.subplots(1, len(Ns), sharey=True, squeeze=False)[0]
+    mesh = None
+    for ax, N in zip(axes, Ns, strict=True):
+        sub = [r for r in rows if r["N"] == N]
+        lams = sorted({r["lam"] for r in sub})
+        L0s = sorted({r["L0_mm"] for r in sub})
+        grid = np.full((len(L0s), len(lams)), np.nan)
+        for r in sub:
+            grid[L0s.index(r["L0_mm"]), lams.index(r["lam"])] = r[column]
+        mesh = ax.pcolormesh(lams, L0s, grid, shading="nearest", norm=norm, cmap="viridis")
+        if len(lams) > 1 and len(L0s) > 1 and np.isfinite(grid).all():
+            levels = np.unique(np.round(np.quantile(finite, [0.1, 0.3, 0.5, 0.7, 0.9]), 1))
+            cs = ax.contour(lams, L0s, grid, levels=levels, colors="white", linewidths=0.6)
+            ax.clabel(cs, fontsize=6, fmt="%g")
+        ax.set_title(f"N = {N}")
+        ax.set_xlabel(r"angle ratio $\lambda$")
+    axes[0].set_ylabel(r"$L_{(0)}$ [mm]")
+    if mesh is not None:
+        fig.colorbar(mesh, ax=list(axes), label=label)
+    fig.suptitle(title)
+    fig.savefig(path, dpi=150)
+    return path
+
+
+def _facet_figure(rows, path: Path):
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(5.0, 4.0), layout="constrained")
+    ax = fig.subplots()
+    for N in sorted({r["N"] for r in rows}):
+        sub = [r for r in rows if r["N"] == N]
+        ax.scatter([r["facet_angle_ratio"] for r in sub], [r["stiffness_ratio"] for r in sub],
+                   s=6, label=f"N = {N}")
+    rho = rank_correlation([r["facet_angle_ratio"] for r in rows],
+                           [r["stiffness_ratio"] for r in rows]) if len(rows) > 2 else np.nan
+    ax.set_xlabel("facet angle ratio (state 1 / state 0)")
+    ax.set_ylabel(r"stiffness ratio $K_B^{(1)} / K_B^{(0)}$")
+    ax.set_title(f"every design of the sweep ({len(rows)}), Spearman rho = {rho:.3f}")
+    ax.legend(fontsize=7)
+    fig.savefig(path, dpi=150)
+    return path
+
+
+def sweep_figures(rows: Sequence[dict[str, Any]], out_dir: str | os.PathLike) -> list[Path]:
+    """Write the three figures of the study into ``out_dir``; return their paths.
+
+    * stiffness ratio maps over (lam, L0), one panel per N (paper Fig. 4b);
+    * snap-through force maps [N] (Fig. 4c);
+    * facet angle ratio against stiffness ratio for every design (Fig. 5).
+
+    Only rows with status "ok" are drawn.
+
+    Raises
+    ------
+    ValueError
+        If no row has status "ok".
+    """
+    ok = _ok(rows)
+    if not ok:
+        raise ValueError("no successful design to plot")
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    return [
+        _map_figure(ok, "stiffness_ratio", r"$K_B^{(1)} / K_B^{(0)}$",
+                    "bending stiffness ratio (bar-hinge)", out / FIGURE_NAMES["ratio"], log=True),
+        _map_figure(ok, "F_snap_N", r"$F_{snap}$ [N]", "axial snap-through force (bar-hinge)",
+                    out / FIGURE_NAMES["snap"]),
+        _facet_figure(ok, out / FIGURE_NAMES["facet"]),
+    ]
