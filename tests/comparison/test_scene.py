@@ -1,0 +1,95 @@
+"""Scene files: parsing, errors that name the key and the line, and `kresling run`."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from comparison.cli import main
+from comparison.scene import SceneError, default_scenes, parse_scene
+
+GOOD = """
+name = "t"
+[design]
+N = 8
+lam = 0.8
+L0_mm = 15
+R_mm = 30
+
+[[case]]
+test = "bend"
+states = [0, 0]
+
+[models.bar_hinge]
+steps = 2
+"""
+
+
+def test_default_scenes_are_the_four_table_designs():
+    scenes = default_scenes()
+    keys = sorted((s.design.N, s.design.lam, round(s.design.L0 * 1e3)) for s in scenes)
+    assert keys == [(4, 0.7, 30), (8, 0.8, 15), (8, 0.8, 30), (10, 0.9, 15)]
+    for s in scenes:
+        assert s.bar_hinge is not None and s.shell_fe is not None
+        assert {c.test for c in s.cases} == {"bend", "snap"}
+
+
+def test_parse_good_scene():
+    s = parse_scene(GOOD)
+    assert s.design.L0 == pytest.approx(0.015)
+    assert s.cases[0].states == (0, 0)
+    assert s.bar_hinge.steps == 2 and s.shell_fe is None
+
+
+@pytest.mark.parametrize(
+    "change, key, line",
+    [
+        (("lam = 0.8", "lam = 0.4"), "design.lam", 5),
+        (("steps = 2", "steps = 0"), "models.bar_hinge.steps", 14),
+        (("states = [0, 0]", "states = [0, 1]"), "case.states", 11),
+        (("states = [0, 0]", "states = [0, 2]"), "case.states", 11),
+        (('test = "bend"', 'test = "twist"'), "case.test", 10),
+        (("steps = 2", "steps = 2\nsupport = 'glue'"), "models.bar_hinge.support", 15),
+        (("R_mm = 30", "R_mm = 30\ncolour = 1"), "design.colour", 8),
+    ],
+)
+def test_errors_name_the_key_and_line(change, key, line):
+    text = GOOD.replace(*change)
+    with pytest.raises(SceneError) as info:
+        parse_scene(text, "scene.toml")
+    msg = str(info.value)
+    assert f"key '{key}'" in msg
+    assert f"scene.toml:{line}:" in msg
+
+
+def test_invalid_toml():
+    with pytest.raises(SceneError, match="invalid TOML"):
+        parse_scene("name = ", "x.toml")
+
+
+def test_run_writes_outputs_and_matches_bend_command(tmp_path, capsys):
+    scene = tmp_path / "s.toml"
+    scene.write_text(GOOD)
+    assert main(["run", str(scene), "--out", str(tmp_path / "out"), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert (tmp_path / "out" / "results.json").exists()
+    assert (tmp_path / "out" / "cases.csv").exists()
+    k_scene = out["cases"][0]["K_B_Nm_per_rad"]
+    assert main(["bend", "--N", "8", "--lam", "0.8", "--L0", "15", "--state", "0", "--steps",
+                 "2", "--json"]) == 0
+    k_cli = json.loads(capsys.readouterr().out)["K_B_Nm_per_rad"]
+    assert k_scene == k_cli
+
+
+def test_run_bad_scene_is_one_line(tmp_path, capsys):
+    scene = tmp_path / "bad.toml"
+    scene.write_text(GOOD.replace("N = 8", "N = 2"))
+    assert main(["run", str(scene), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "design.N" in err[0] and "bad.toml:4" in err[0]
+
+
+def test_run_missing_file(tmp_path, capsys):
+    assert main(["run", str(tmp_path / "nope.toml"), "--out", str(tmp_path / "o")]) == 2
+    assert "cannot read" in capsys.readouterr().err
