@@ -337,9 +337,17 @@ def evaluate_design(point: DesignPoint, config: SweepConfig) -> dict[str, Any]:
 
 
 def _evaluate_chunk(points: Sequence[DesignPoint], config: SweepConfig) -> list[dict[str, Any]]:
-    # looked up at call time so that tests can replace the per-design function
+    # looked up at call time so that a replaced per-design function is used
     evaluate = sys.modules[__name__].evaluate_design
-    return [evaluate(p, config) for p in points]
+    rows = []
+    for point in points:
+        try:
+            rows.append(evaluate(point, config))
+        except Exception as exc:  # a safety net: evaluate_design records its own errors
+            row = _blank_row(point, config)
+            row.update(status="error", error=" ".join(f"{type(exc).__name__}: {exc}".split()))
+            rows.append(row)
+    return rows
 
 
 # ------------------------------------------------------------------------------ file I/O
@@ -619,7 +627,9 @@ def fe_spot_checks(
     Parameters
     ----------
     rows : sequence of sweep rows
-        The bar-hinge results (from :func:`run_sweep` or :func:`read_sweep`).
+        The bar-hinge results (from :func:`run_sweep` or :func:`read_sweep`); the corners
+        and the centre are those of the successful rows, and corners without a row are
+        left out.
     fe_K_B : callable, optional
         ``fe_K_B(design, state) -> K_B [N m/rad]`` from the shell model (``shell_fe``,
         built elsewhere; this module never imports dolfinx).  Without it the FE columns
@@ -637,10 +647,12 @@ def fe_spot_checks(
     from bar_hinge.design import KreslingDesign
 
     config = config or SweepConfig()
-    by_key = {point_key_of_row(r): r for r in rows}
+    by_key = {point_key_of_row(r): r for r in rows if r["status"] == "ok"}
     checks = []
     for p in spot_check_points(by_key):
-        row = by_key[point_key(p)]
+        row = by_key.get(point_key(p))
+        if row is None:  # a corner missing from an irregular grid or a failed design
+            continue
         check: dict[str, Any] = {
             "N": p.N, "lam": p.lam, "L0_mm": p.L0_mm,
             "K_B1_Nm_per_rad": row["K_B1_Nm_per_rad"], "K_B0_Nm_per_rad": row["K_B0_Nm_per_rad"],

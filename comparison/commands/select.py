@@ -71,8 +71,8 @@ def run(args: argparse.Namespace) -> int:
     if args.csv is not None:
         try:
             _, rows = read_sweep(args.csv)
-        except FileNotFoundError:
-            raise ValueError(f"--csv: no such file {args.csv!r}") from None
+        except OSError as exc:
+            raise ValueError(f"--csv: cannot read {args.csv!r} ({exc.strerror})") from None
     else:
         from .sweep import execute
 
