@@ -1,0 +1,94 @@
+"""End-to-end: the quick report (bar-hinge only) and its agreement with the commands."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from comparison.cli import main
+from comparison.report import ReportConfig, build_report
+
+
+@pytest.fixture(scope="module")
+def quick_report(tmp_path_factory):
+    out = tmp_path_factory.mktemp("rep") / "report"
+    doc = build_report(out, ReportConfig(quick=True, fe=False, sweep=False),
+                       progress=False, cache_dir=None)
+    return out, doc
+
+
+def test_report_files(quick_report):
+    out, doc = quick_report
+    for name in ("index.html", "results.json", "table.csv", "accuracy_bar_hinge.csv",
+                 "stability_bar_hinge.csv", "calibration_bar_hinge.csv"):
+        assert (out / name).exists(), name
+    assert any((out / "vtk").glob("*.vtu"))
+    page = (out / "index.html").read_text()
+    assert page.count("<img") >= 4 and "data:image/png;base64," in page
+    assert json.loads((out / "results.json").read_text())["meta"]["quick"] is True
+
+
+def test_report_numbers_equal_the_commands(quick_report, capsys):
+    _, doc = quick_report
+    rows = {(r["N"], r["lam"], r["L0_mm"]): r for r in doc["sections"]["table"]["rows"]}
+    row = rows[(8, 0.8, 15.0)]
+    assert main(["bend", "--N", "8", "--lam", "0.8", "--L0", "15", "--state", "0",
+                 "--json"]) == 0
+    bend = json.loads(capsys.readouterr().out)
+    assert row["bh_K_B0_Nm_per_rad"] == bend["K_B_Nm_per_rad"]
+    assert row["bh_K_B0_tangent_Nm_per_rad"] == bend["K_B_tangent_Nm_per_rad"]
+    assert main(["snap", "--N", "8", "--lam", "0.8", "--L0", "15", "--json"]) == 0
+    snap = json.loads(capsys.readouterr().out)
+    assert row["F_snap_N"] == snap["F_snap_N"]
+
+
+def test_stability_cases_never_end_in_nan(quick_report):
+    _, doc = quick_report
+    stab = doc["sections"]["stability"]["bar_hinge"]
+    for row in stab["ratio_scan"] + stab["extreme_designs"]:
+        assert row["status"] in ("converged", "error", "invalid design"), row
+        if row["status"] == "converged":
+            assert row["K_B_Nm_per_rad"] > 0
+        else:
+            assert row["error"]
+
+
+def test_failed_report_leaves_the_old_one(tmp_path, monkeypatch):
+    out = tmp_path / "rep"
+    out.mkdir()
+    (out / "index.html").write_text("old")
+    import comparison.report as rep
+
+    def boom(*a, **k):
+        raise RuntimeError("interrupted")
+
+    monkeypatch.setattr(rep, "_section_accuracy", boom)
+    with pytest.raises(RuntimeError):
+        build_report(out, ReportConfig(quick=True, fe=False, sweep=False, arm=False,
+                                       pictures=False), progress=False, cache_dir=None)
+    assert (out / "index.html").read_text() == "old"
+    assert [p.name for p in tmp_path.iterdir()] == ["rep"]
+
+
+def test_interrupted_report_resumes_from_cache(tmp_path, monkeypatch):
+    import comparison.report as rep
+
+    cache = tmp_path / "cache"
+    calls = {"n": 0}
+    real = rep._section_stability
+
+    def fail_once(*a, **k):
+        calls["n"] += 1
+        if calls["n"] == 1:
+            raise KeyboardInterrupt
+        return real(*a, **k)
+
+    monkeypatch.setattr(rep, "_section_stability", fail_once)
+    cfg = ReportConfig(quick=True, fe=False, sweep=False, arm=False, pictures=False)
+    with pytest.raises(KeyboardInterrupt):
+        build_report(tmp_path / "r", cfg, progress=False, cache_dir=cache)
+    n_cached = len(list(cache.glob("*.json")))
+    assert n_cached >= 12  # the Table and the accuracy study were kept
+    doc = build_report(tmp_path / "r", cfg, progress=False, cache_dir=cache)
+    assert doc["meta"]["cache_hits"] >= n_cached
