@@ -73,8 +73,8 @@ def mesh_options(h: float, h_strip: float) -> dict[str, float]:
     }
 
 
-def add_layout(gmsh, layout: SurfaceLayout, h: float, h_strip: float, grading: float
-               ) -> dict[str, int]:
+def add_layout(gmsh, layout: SurfaceLayout, h: float, h_strip: float, grading: float,
+               strip_along: float | None = None, n_across: int = 1) -> dict[str, int]:
     """Add the layout to the current Gmsh model; returns physical group name -> tag (dim 2).
 
     Parameters
@@ -85,20 +85,39 @@ def add_layout(gmsh, layout: SurfaceLayout, h: float, h_strip: float, grading: f
         Element size in the strips [m].
     grading : float
         Growth of the element size per unit distance from the strips [-].
+    strip_along : float, optional
+        Structured half strips: element length along the fold lines [m] and
+        ``n_across`` elements across (transfinite trapezoids); ``None``: every curve
+        uniform at ``h_strip`` and unstructured strips.
     """
     geo = gmsh.model.geo
     for i, (x, y, z) in enumerate(layout.points):
         geo.addPoint(float(x), float(y), float(z), tag=i + 1)
     lengths = np.linalg.norm(layout.points[layout.curves[:, 1]]
                              - layout.points[layout.curves[:, 0]], axis=1)
+    counts = [max(2, math.ceil(lengths[c] / h_strip - 1e-9) + 1)
+              for c in range(len(layout.curves))]
+    trapezoids = []
+    if strip_along is not None:
+        # half strips: the fold line and its inset line get the same count (from the fold
+        # length and strip_along), the bisectors n_across elements
+        for s, patch in enumerate(layout.patches):
+            if len(patch.loop) == 4 and layout.curve_kind[abs(patch.loop[0]) - 1] >= 0:
+                fold, bis_j, ins, bis_i = (abs(c) - 1 for c in patch.loop)
+                n = max(2, math.ceil(lengths[fold] / strip_along - 1e-9) + 1)
+                counts[fold] = counts[ins] = n
+                counts[bis_i] = counts[bis_j] = n_across + 1
+                trapezoids.append(s)
     for c, (p, q) in enumerate(layout.curves):
         geo.addLine(int(p) + 1, int(q) + 1, tag=c + 1)
         # every curve lies in a strip (fold lines, inset lines at w/2, bisectors): uniform
-        # h_strip, set directly (integrating the background field on curves is slow)
-        geo.mesh.setTransfiniteCurve(c + 1, max(2, math.ceil(lengths[c] / h_strip - 1e-9) + 1))
+        # spacing set directly (integrating the background field on curves is slow)
+        geo.mesh.setTransfiniteCurve(c + 1, counts[c])
     for s, patch in enumerate(layout.patches):
         geo.addCurveLoop(list(patch.loop), tag=s + 1)
         geo.addPlaneSurface([s + 1], tag=s + 1)
+    for s in trapezoids:
+        geo.mesh.setTransfiniteSurface(s + 1, "Left", _loop_corners(layout, s))
     geo.synchronize()
     for s, patch in enumerate(layout.patches):
         if patch.embedded:
@@ -114,8 +133,18 @@ def add_layout(gmsh, layout: SurfaceLayout, h: float, h_strip: float, grading: f
         if curves:
             gmsh.model.addPhysicalGroup(1, [c + 1 for c in curves], tag=tag, name=name)
 
-    _add_size_field(gmsh, layout, h, h_strip, grading)
+    _add_size_field(gmsh, layout, h, h_strip if strip_along is None else min(strip_along, h),
+                    grading)
     return tags
+
+
+def _loop_corners(layout: SurfaceLayout, s: int) -> list[int]:
+    """Gmsh point tags of the four corners of patch ``s`` in loop order."""
+    corners = []
+    for c in layout.patches[s].loop:
+        p, q = layout.curves[abs(c) - 1]
+        corners.append(int(p if c > 0 else q) + 1)
+    return corners
 
 
 def _add_size_field(gmsh, layout: SurfaceLayout, h: float, h_strip: float, grading: float

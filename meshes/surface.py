@@ -56,6 +56,13 @@ class MeshOptions:
     mountain : {"slit", "strip"}
         ``"slit"`` (default): the mountain fold line is an open cut, as in the paper;
         ``"strip"``: the two mountain half strips share the fold line (closed surface).
+    strip_along : float or None
+        Element length along the strips [m].  ``None`` (default): unstructured strips
+        with isotropic elements of size ``h_strip``.  A value: every half strip is a
+        structured (transfinite) band of ``ceil((w/2) / h_strip)`` elements across
+        and elements of length about ``strip_along`` along its fold line (elongated
+        elements, aspect ``strip_along / h_strip``); the plate interiors grade from
+        ``strip_along`` to ``h``.
     """
 
     strip_width: float = 1.0e-3
@@ -63,6 +70,7 @@ class MeshOptions:
     min_elements_across: int = 2
     grading: float = 0.5
     mountain: str = "slit"
+    strip_along: float | None = None
 
     def __post_init__(self) -> None:
         for name in ("strip_width", "h", "grading"):
@@ -72,13 +80,21 @@ class MeshOptions:
         n = self.min_elements_across
         if isinstance(n, bool) or not isinstance(n, int | np.integer) or not 1 <= n <= 100:
             raise ValueError(f"min_elements_across must be an integer in [1, 100], got {n!r}")
+        sa = self.strip_along
+        if sa is not None and not (isinstance(sa, int | float) and math.isfinite(sa) and sa > 0):
+            raise ValueError(f"strip_along must be None or a finite number > 0, got {sa!r}")
         if self.mountain not in MOUNTAIN_MODES:
             raise ValueError(f"mountain must be one of {MOUNTAIN_MODES}, got {self.mountain!r}")
 
     @property
     def h_strip(self) -> float:
-        """Element size in the strips [m]."""
+        """Element size in the strips [m] (across the strips if ``strip_along`` is set)."""
         return min(self.h, self.strip_width / self.min_elements_across)
+
+    @property
+    def n_across_half(self) -> int:
+        """Elements across a half strip of a structured strip."""
+        return max(1, math.ceil(0.5 * self.strip_width / self.h_strip - 1e-9))
 
 
 @dataclass(frozen=True, eq=False)
@@ -184,6 +200,8 @@ def _estimated_triangles(assembly: KreslingAssembly, options: MeshOptions) -> fl
     total = triangle_areas(x, assembly.triangles).sum()
     length = assembly.structure.rest_length[assembly.structure.bar_category != 1].sum()
     strip = min(total, 2.0 * length * options.strip_width)
+    if options.strip_along is not None:
+        return (strip / (options.h_strip * options.strip_along) + total / options.h**2) / 0.433
     return (strip / options.h_strip**2 + total / options.h**2) / 0.433
 
 
@@ -221,7 +239,9 @@ def mesh_assembly(assembly: KreslingAssembly, options: MeshOptions | None = None
             "width, or decrease min_elements_across"
         )
     with gmsh_session("kresling-mesh", mesh_options(options.h, options.h_strip)) as gmsh:
-        tags = add_layout(gmsh, layout, options.h, options.h_strip, options.grading)
+        tags = add_layout(gmsh, layout, options.h, options.h_strip, options.grading,
+                          strip_along=options.strip_along,
+                          n_across=options.n_across_half)
         gmsh.model.mesh.generate(2)
         raw = extract_mesh(gmsh, layout)
     patches = layout.patches

@@ -52,6 +52,11 @@ class FEBendResult:
         Gmsh meshing, assembly + factorization + solve, and total wall time [s].
     energy_fraction : dict
         Share of the strain energy per mesh group (facet, creases, polygons).
+    membrane : str
+        ``"bar"`` (bar-consistent anisotropic membrane) or ``"isotropic"``.
+    vertex_displacement : (n_vertices, 3) array or None
+        Displacement [m] at the mesh vertices (Gmsh vertex order) for ``y = 1 mm``,
+        on rank 0 when ``return_displacement`` or ``vtk_path`` was given.
     """
 
     state: int
@@ -66,11 +71,15 @@ class FEBendResult:
     solve_time_s: float
     runtime_s: float
     energy_fraction: dict
+    membrane: str = "bar"
+    vertex_displacement: np.ndarray | None = None
 
 
 def kresling_bend_fe(design, state: int, *, h: float = 2e-3, strip_width: float = 1e-3,
                      n_modules: int = 2, stiffness=None, facet_bending_factor: float = 100.0,
-                     min_elements_across: int = 2, options: ShellOptions | None = None,
+                     min_elements_across: int = 2, strip_along: float | None = None,
+                     membrane: str = "bar", options: ShellOptions | None = None,
+                     vtk_path=None, return_displacement: bool = False,
                      comm=None) -> FEBendResult:
     """Linear K_B of ``n_modules`` modules at one state with the shell model.
 
@@ -89,22 +98,45 @@ def kresling_bend_fe(design, state: int, *, h: float = 2e-3, strip_width: float 
         See :func:`shell_fe.kresling_sections.kresling_sections`.
     min_elements_across : int
         Elements across a strip (mesh option).
+    strip_along : float, optional
+        Element length along the crease strips [m] (structured strip elements,
+        :class:`meshes.surface.MeshOptions`); default: isotropic strip elements.
+    membrane : {"bar", "isotropic"}
+        ``"bar"`` (default): every facet and polygon cell gets the constant-strain
+        tensor of its bar-hinge triangle (:func:`kresling_bar_membrane`);
+        ``"isotropic"``: the former ``E t = 2 EA / (sqrt(3) a)``, ``nu = 1/3`` sheet.
+    vtk_path : path, optional
+        Write the deformed shape (``displacement`` point data for ``y = 1 mm``,
+        ``region``/``group``/``facet``/``ring`` and the cell energy density as
+        cell data) to this ``.vtu`` file (rank 0).
+    return_displacement : bool
+        Put the vertex displacements in the result (rank 0).
     """
     from mpi4py import MPI
 
     comm = MPI.COMM_WORLD if comm is None else comm
     if state not in (0, 1):
         raise ValueError(f"state must be 0 or 1, got {state!r}")
+    if membrane not in ("bar", "isotropic"):
+        raise ValueError(f"membrane must be 'bar' or 'isotropic', got {membrane!r}")
     if n_modules < 2 or n_modules % 2:
         raise ValueError(f"n_modules must be even and >= 2, got {n_modules}")
     t0 = time.perf_counter()
     payload = None
+    km = None
+    bar_membrane = _EMPTY_MEMBRANE() if membrane == "bar" else None
     if comm.rank == 0:
+        from bar_hinge.kresling import KreslingStiffness
         from meshes.surface import MeshOptions, mesh_modules
+
+        from .kresling_sections import kresling_bar_membrane
 
         km = mesh_modules(design, [state] * n_modules,
                           MeshOptions(strip_width=strip_width, h=h,
-                                      min_elements_across=min_elements_across))
+                                      min_elements_across=min_elements_across,
+                                      strip_along=strip_along))
+        if membrane == "bar":
+            bar_membrane = kresling_bar_membrane(km, stiffness or KreslingStiffness())
         asm = km.assembly
         first, last = 0, asm.n_rings - 1
         mid = asm.n_rings // 2
@@ -136,7 +168,7 @@ def kresling_bend_fe(design, state: int, *, h: float = 2e-3, strip_width: float 
         Fix(at_point(meta["v0"], tol), "u", (1,)),
         Fix(on_regions(meta["mid_group"]), "u", (1,), -y),
     ]
-    sol = solve_shell(sm, materials, fixes, (), options)
+    sol = solve_shell(sm, materials, fixes, (), options, membrane=bar_membrane)
     U = sol.strain_energy
     L = meta["L"]
     k = 2.0 * U / y**2
@@ -148,12 +180,97 @@ def kresling_bend_fe(design, state: int, *, h: float = 2e-3, strip_width: float 
         key = "polygon" if key.startswith(("end_polygon", "middle_polygon")) else key
         frac[key] = frac.get(key, 0.0) + e / U
     n_tri = comm.allreduce(sm.mesh.topology.index_map(2).size_local)
+    vertex_u = None
+    if vtk_path is not None or return_displacement:
+        vertex_u = vertex_values(sol.u, len(payload["points"]) if payload else 0)
+        cell_e = cell_values(sm, sol.cell_energy, len(payload["triangles"]) if payload else 0)
+        if comm.rank == 0 and vtk_path is not None:
+            _write_deformed(km, vertex_u, cell_e, vtk_path)
     return FEBendResult(
         state=state, K_B_Nm_per_rad=k * L**2, stiffness_N_per_m=k, module_length_m=L,
         n_dofs=sol.n_dofs, n_triangles=int(n_tri), h_mm=h * 1e3,
         strip_width_mm=strip_width * 1e3, mesh_time_s=t_mesh,
         solve_time_s=sol.assemble_time + sol.solve_time, runtime_s=time.perf_counter() - t0,
-        energy_fraction=frac)
+        energy_fraction=frac, membrane=membrane,
+        vertex_displacement=vertex_u if return_displacement else None)
+
+
+def _EMPTY_MEMBRANE():
+    from .membrane import BarMembrane
+
+    return BarMembrane(np.zeros((0, 3, 3)), np.zeros((0, 3)), np.zeros(0, dtype=np.int64))
+
+
+def vertex_values(u, n_vertices: int) -> np.ndarray | None:
+    """Values of a (P1 or P2) vector function at the input mesh vertices, on rank 0.
+
+    Parameters
+    ----------
+    u : dolfinx.fem.Function
+        Vector function on a mesh built by :func:`shell_fe.mesh_from_arrays`.
+    n_vertices : int
+        Number of input vertices (used on rank 0).
+
+    Returns
+    -------
+    (n_vertices, bs) array on rank 0, ``None`` elsewhere.
+    """
+    V = u.function_space
+    msh = V.mesh
+    comm = msh.comm
+    n_local = msh.topology.index_map(2).size_local
+    gdofs = np.asarray(msh.geometry.dofmap)[:n_local]            # (cells, 3) P1 geometry
+    # vertex dofs of a Lagrange element are its first 3 dofs, in reference vertex order
+    udofs = np.asarray(V.dofmap.list)[:n_local, :3]
+    bs = V.dofmap.index_map_bs
+    original = np.asarray(msh.geometry.input_global_indices, dtype=np.int64)
+    values = u.x.array.reshape(-1, bs)[udofs.ravel()]
+    ids = original[gdofs.ravel()]
+    parts = comm.gather((ids, values), root=0)
+    if comm.rank != 0:
+        return None
+    out = np.full((n_vertices, bs), np.nan)
+    for ids_r, vals_r in parts:
+        out[ids_r] = vals_r
+    if np.isnan(out).any():
+        raise RuntimeError("vertex_values: some input vertices received no value")
+    return out
+
+
+def cell_values(shell_mesh, local_values: np.ndarray, n_cells: int) -> np.ndarray | None:
+    """Per owned cell values gathered to rank 0 in the input cell order."""
+    msh = shell_mesh.mesh
+    n_local = msh.topology.index_map(2).size_local
+    original = np.asarray(msh.topology.original_cell_index, dtype=np.int64)[:n_local]
+    parts = msh.comm.gather((original, np.asarray(local_values)[:n_local]), root=0)
+    if msh.comm.rank != 0:
+        return None
+    out = np.zeros(n_cells)
+    for ids, vals in parts:
+        out[ids] = vals
+    return out
+
+
+def _write_deformed(km, vertex_u: np.ndarray, cell_energy: np.ndarray, path) -> None:
+    import pathlib
+
+    import meshio
+
+    from meshes.quality import triangle_areas
+
+    path = pathlib.Path(path)
+    if path.suffix != ".vtu":
+        raise ValueError(f"vtk_path must end in .vtu, got {str(path)!r}")
+    area = triangle_areas(km.points, km.triangles)
+    cell_data = {name: [np.asarray(getattr(km, name), dtype=np.int32)]
+                 for name in ("region", "group", "ring", "cell", "facet")}
+    cell_data["energy_density_J_per_m2"] = [cell_energy / area]
+    m = meshio.Mesh(km.points, [("triangle", km.triangles)],
+                    point_data={"displacement": vertex_u}, cell_data=cell_data)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.name + ".tmp.vtu")
+    meshio.write(tmp, m)
+    tmp.replace(path)
 
 
 @dataclass(frozen=True)

@@ -28,9 +28,12 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 from .material import ShellMaterial
 
-__all__ = ["KreslingSections", "kresling_sections"]
+__all__ = ["KreslingSections", "bar_triangle_rigidities", "kresling_bar_membrane",
+           "kresling_sections"]
 
 
 @dataclass(frozen=True)
@@ -113,3 +116,74 @@ def kresling_sections(design, stiffness=None, strip_width: float = 1e-3,
         facet_size=a,
         strip_width=strip_width,
     )
+
+
+def bar_triangle_rigidities(assembly, stiffness=None) -> np.ndarray:
+    """Axial rigidity of each edge of every ``assembly.triangles`` row, apportioned [N].
+
+    Edge ``i`` of a triangle joins its corners ``i`` and ``(i + 1) % 3``.  A bar
+    shared by ``n`` triangles gives each ``EA / n``: a valley, mountain or polygon
+    spoke bar is shared by two triangles (``EA / 2``), a polygon side by a facet
+    and a polygon triangle at an end ring (``EA / 2``) or by two facets and a
+    polygon triangle at an interior ring (``EA / 3``).  The shares of every bar sum
+    to its ``EA``, so a uniform strain of the whole assembly stores the bar energy.
+
+    Parameters
+    ----------
+    assembly : bar_hinge.kresling.KreslingAssembly
+    stiffness : KreslingStiffness, optional
+        Bar rigidities (``bar`` for polygon sides, spokes and valleys,
+        ``mountain_bar`` for mountains); default: the assembly's own.
+    """
+    st = assembly.structure
+    if stiffness is None:
+        ea_of_bar = np.asarray(st.axial_rigidity, dtype=float)
+    else:
+        ea_of_bar = np.where(st.bar_category == 3, stiffness.mountain_bar, stiffness.bar)
+    key = {(min(a, b), max(a, b)): i for i, (a, b) in enumerate(st.bars.tolist())}
+    tri = np.asarray(assembly.triangles, dtype=np.int64)
+    bar_of_edge = np.empty(tri.shape, dtype=np.int64)
+    for i in range(3):
+        a, b = tri[:, i], tri[:, (i + 1) % 3]
+        bar_of_edge[:, i] = [key[(min(p, q), max(p, q))] for p, q in zip(a.tolist(), b.tolist(),
+                                                                       strict=True)]
+    shares = np.bincount(bar_of_edge.ravel(), minlength=len(st.bars))
+    return ea_of_bar[bar_of_edge] / shares[bar_of_edge]
+
+
+def kresling_bar_membrane(kmesh, stiffness=None):
+    """The bar-consistent membrane of a :class:`meshes.surface.KreslingMesh` (rank 0).
+
+    Every side-facet cell (interior and its three half strips, ``kmesh.facet``)
+    gets the constant-strain tensor of its bar-hinge facet triangle, every
+    polygon-plate cell (interior and half strips, ``kmesh.ring``) the tensor of the
+    polygon triangle ``(centre, V_k, V_k+1)`` whose sector contains its centroid.
+    Rigidities from :func:`bar_triangle_rigidities`.  See ``docs/shell_fe.md``.
+    """
+    from .membrane import BarMembrane, bar_triangle_weights
+
+    asm = kmesh.assembly
+    x = asm.structure.nodes
+    tri = np.asarray(asm.triangles, dtype=np.int64)
+    directions, weights = bar_triangle_weights(x[tri], bar_triangle_rigidities(asm, stiffness))
+    which = np.asarray(kmesh.facet, dtype=np.int64).copy()
+    ring = np.asarray(kmesh.ring, dtype=np.int64)
+    polygon_cells = np.flatnonzero(ring >= 0)
+    if len(polygon_cells):
+        N = asm.design.N
+        lookup = {}
+        for j in np.flatnonzero(asm.triangle_category > 0):
+            c, v, _ = tri[j]
+            lookup[(int(c), int(v))] = int(j)
+        centroid = kmesh.points[kmesh.triangles[polygon_cells]].mean(axis=1)
+        r = ring[polygon_cells]
+        centre = x[asm.ring_centres[r]]
+        phi = np.arctan2(centroid[:, 1] - centre[:, 1], centroid[:, 0] - centre[:, 0])
+        sector = np.floor(np.mod(phi - asm.ring_offset[r], 2 * np.pi) / (2 * np.pi / N))
+        sector = np.clip(sector.astype(np.int64), 0, N - 1)
+        start = asm.ring_nodes[r, sector]
+        which[polygon_cells] = [lookup[(int(c), int(v))] for c, v in
+                                zip(asm.ring_centres[r].tolist(), start.tolist(), strict=True)]
+    if np.any(which < 0):
+        raise ValueError("kresling_bar_membrane: cells outside every facet and polygon plate")
+    return BarMembrane(directions=directions, weights=weights, cell_triangle=which)

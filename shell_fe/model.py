@@ -39,6 +39,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .material import ShellMaterial, material_fields
+from .membrane import BarMembrane, membrane_field
 from .mesh import ShellMesh
 from .spec import Fix, LineLoad, Locator, PointLoad, SurfaceLoad
 
@@ -167,7 +168,7 @@ def _global_count(comm, n: int) -> int:
     return comm.allreduce(int(n), op=MPI.SUM)
 
 
-def _forms(V, shell_mesh, fields, frame, options: ShellOptions):
+def _forms(V, shell_mesh, fields, frame, options: ShellOptions, membrane_voigt=None):
     import ufl
 
     msh = shell_mesh.mesh
@@ -194,6 +195,14 @@ def _forms(V, shell_mesh, fields, frame, options: ShellOptions):
     def plane(k, X):
         return k * ((1 - nu) * X + nu * ufl.tr(X) * I2)
 
+    def voigt(X):
+        return ufl.as_vector([X[0, 0], X[1, 1], 2 * X[0, 1]])
+
+    def membrane(ea, eb):
+        if membrane_voigt is None:
+            return ufl.inner(plane(Et, ea), eb)
+        return ufl.dot(ufl.dot(membrane_voigt, voigt(ea)), voigt(eb))
+
     dx_full = ufl.dx(metadata={"quadrature_degree": 2})
     dx_bend = ufl.dx(metadata={"quadrature_degree": 2 if options.rotation_element == "P2"
                                else 0})
@@ -202,7 +211,7 @@ def _forms(V, shell_mesh, fields, frame, options: ShellOptions):
     def energy_terms(wa, wb):
         ea, ka, ga, da = strains(wa)
         eb, kb, gb, db = strains(wb)
-        return (ufl.inner(plane(Et, ea), eb) * dx_full
+        return (membrane(ea, eb) * dx_full
                 + ufl.inner(plane(D, ka), kb) * dx_bend
                 + options.shear_correction * G * t * ufl.dot(ga, gb) * dx_shear
                 + kd * da * db * dx_full)
@@ -214,7 +223,8 @@ def solve_shell(shell_mesh: ShellMesh,
                 materials: ShellMaterial | Mapping[int | str, ShellMaterial],
                 fixes: Iterable[Fix] = (),
                 loads: Iterable[PointLoad | LineLoad | SurfaceLoad] = (),
-                options: ShellOptions | None = None) -> ShellSolution:
+                options: ShellOptions | None = None,
+                membrane: BarMembrane | None = None) -> ShellSolution:
     """Solve the linear shell problem.
 
     Parameters
@@ -228,6 +238,10 @@ def solve_shell(shell_mesh: ShellMesh,
         Dirichlet conditions (prescribed displacement or rotation components).
     loads : iterable of PointLoad, LineLoad, SurfaceLoad
     options : ShellOptions, optional
+    membrane : BarMembrane, optional
+        Per-cell anisotropic membrane tensors (bar-triangle equivalent,
+        :mod:`shell_fe.membrane`) replacing the isotropic membrane energy of the
+        cells it covers; bending, shear and drilling keep ``materials``.
 
     Returns
     -------
@@ -270,7 +284,8 @@ def solve_shell(shell_mesh: ShellMesh,
     from .frames import local_frame
 
     frame = local_frame(msh)
-    energy_terms = _forms(V, shell_mesh, fields, frame, options)
+    C = None if membrane is None else membrane_field(shell_mesh, membrane, fields, frame)
+    energy_terms = _forms(V, shell_mesh, fields, frame, options, C)
     w_trial, w_test = ufl.TrialFunction(V), ufl.TestFunction(V)
     a = energy_terms(w_trial, w_test)
 
@@ -455,7 +470,8 @@ def _add_point_loads(V, b, point_loads: Sequence[PointLoad]) -> None:
 
 def strain_energy_of(shell_mesh: ShellMesh,
                      materials: ShellMaterial | Mapping[int | str, ShellMaterial],
-                     displacement, rotation, options: ShellOptions | None = None) -> float:
+                     displacement, rotation, options: ShellOptions | None = None,
+                     membrane: BarMembrane | None = None) -> float:
     """Strain energy [J] of given fields (no solve), e.g. to check rigid-body motions.
 
     Parameters
@@ -482,7 +498,9 @@ def strain_energy_of(shell_mesh: ShellMesh,
     w = fem.Function(V)
     w.sub(0).interpolate(displacement)
     w.sub(1).interpolate(rotation)
-    energy_terms = _forms(V, shell_mesh, material_fields(shell_mesh, materials),
-                          local_frame(msh), options)
+    fields = material_fields(shell_mesh, materials)
+    frame = local_frame(msh)
+    C = None if membrane is None else membrane_field(shell_mesh, membrane, fields, frame)
+    energy_terms = _forms(V, shell_mesh, fields, frame, options, C)
     local = fem.assemble_scalar(fem.form(0.5 * energy_terms(w, w)))
     return msh.comm.allreduce(float(local), op=MPI.SUM)
