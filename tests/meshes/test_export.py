@@ -9,7 +9,7 @@ from bar_hinge.kresling import build_assembly
 from meshes.export import MESH_CELL_DATA, read_xdmf, write_bar_hinge, write_mesh
 
 
-@pytest.mark.parametrize("ext", [".vtu", ".vtk", ".msh"])
+@pytest.mark.parametrize("ext", [".vtu", ".vtk", ".msh", ".xdmf"])
 def test_mesh_round_trip_with_meshio(slit_mesh, tmp_path, ext):
     import meshio
 
@@ -49,7 +49,7 @@ def test_unknown_extension_is_rejected(slit_mesh, tmp_path):
 
 
 def test_xdmf_is_exact_inline_xml(slit_mesh, tmp_path):
-    """meshio's XDMF reader needs h5py (not a dependency): parse the inline XML directly."""
+    """The XDMF file carries its data inline as XML (no HDF5 file beside it)."""
     import xml.etree.ElementTree as ET
 
     root = ET.parse(write_mesh(slit_mesh, tmp_path / "m.xdmf")).getroot()
