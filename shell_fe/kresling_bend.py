@@ -30,8 +30,18 @@ from .mesh import mesh_from_arrays
 from .model import ShellOptions, solve_shell
 from .spec import Fix, at_point, on_regions
 
-__all__ = ["FEBendResult", "Richardson", "kresling_bend_fe", "kresling_bend_converged",
-           "richardson"]
+__all__ = ["FEBendResult", "MESH_LEVELS", "Richardson", "kresling_bend_converged",
+           "kresling_bend_fe", "kresling_bend_levels", "richardson", "vertex_values"]
+
+#: Recommended mesh sequences (``docs/shell_fe.md``): per level ``(h_mm, strip_along_mm,
+#: elements across a half strip)``, coarse first.  "full": everything refined by 2 (the
+#: Richardson estimate covers all mesh parameters); "quick": ``h`` and ``strip_along`` by
+#: sqrt(2) with one element across each half strip (its estimate covers h and the
+#: along-strip size only; the across-strip error is stated in the docs).
+MESH_LEVELS = {
+    "full": ((16.0, 8.0, 1), (8.0, 4.0, 2), (4.0, 2.0, 4)),
+    "quick": ((16.0, 8.0, 1), (11.3137, 5.65685, 1), (8.0, 4.0, 1)),
+}
 
 
 @dataclass(frozen=True)
@@ -52,6 +62,8 @@ class FEBendResult:
         Gmsh meshing, assembly + factorization + solve, and total wall time [s].
     energy_fraction : dict
         Share of the strain energy per mesh group (facet, creases, polygons).
+    energy_fraction_by_term : dict
+        ``term -> {group: share}`` for the membrane, bending, shear and drilling energies.
     membrane : str
         ``"bar"`` (bar-consistent anisotropic membrane) or ``"isotropic"``.
     vertex_displacement : (n_vertices, 3) array or None
@@ -71,6 +83,7 @@ class FEBendResult:
     solve_time_s: float
     runtime_s: float
     energy_fraction: dict
+    energy_fraction_by_term: dict | None = None
     membrane: str = "bar"
     vertex_displacement: np.ndarray | None = None
 
@@ -172,13 +185,18 @@ def kresling_bend_fe(design, state: int, *, h: float = 2e-3, strip_width: float 
     U = sol.strain_energy
     L = meta["L"]
     k = 2.0 * U / y**2
-    by_tag = sol.energy_by_region()
     names = {t: n for n, t in meta["group_tags"].items()}
-    frac: dict[str, float] = {}
-    for tag, e in by_tag.items():
-        key = names.get(tag, str(tag))
-        key = "polygon" if key.startswith(("end_polygon", "middle_polygon")) else key
-        frac[key] = frac.get(key, 0.0) + e / U
+
+    def fractions(term=None):
+        out: dict[str, float] = {}
+        for tag, e in sol.energy_by_region(term).items():
+            key = names.get(tag, str(tag))
+            key = "polygon" if key.startswith(("end_polygon", "middle_polygon")) else key
+            out[key] = out.get(key, 0.0) + e / U
+        return out
+
+    frac = fractions()
+    frac_terms = {term: fractions(term) for term in sol.cell_term_energy}
     n_tri = comm.allreduce(sm.mesh.topology.index_map(2).size_local)
     vertex_u = None
     if vtk_path is not None or return_displacement:
@@ -191,7 +209,7 @@ def kresling_bend_fe(design, state: int, *, h: float = 2e-3, strip_width: float 
         n_dofs=sol.n_dofs, n_triangles=int(n_tri), h_mm=h * 1e3,
         strip_width_mm=strip_width * 1e3, mesh_time_s=t_mesh,
         solve_time_s=sol.assemble_time + sol.solve_time, runtime_s=time.perf_counter() - t0,
-        energy_fraction=frac, membrane=membrane,
+        energy_fraction=frac, energy_fraction_by_term=frac_terms, membrane=membrane,
         vertex_displacement=vertex_u if return_displacement else None)
 
 
@@ -324,6 +342,23 @@ def kresling_bend_converged(design, state: int, h_coarse: float = 4e-3,
     hs = [h_coarse / ratio**i for i in range(3)]
     runs = [kresling_bend_fe(design, state, h=h, **kwargs) for h in hs]
     return richardson([r.K_B_Nm_per_rad for r in runs], hs), runs
+
+
+def kresling_bend_levels(design, state: int, level: str = "full", strip_width: float = 1e-3,
+                         **kwargs) -> tuple[Richardson, list[FEBendResult]]:
+    """:func:`kresling_bend_fe` on the three meshes of :data:`MESH_LEVELS` ``[level]``.
+
+    Returns the Richardson extrapolation (sizes: the along-strip element lengths)
+    and the three results.  ``kwargs`` go to :func:`kresling_bend_fe`.
+    """
+    if level not in MESH_LEVELS:
+        raise ValueError(f"level must be one of {sorted(MESH_LEVELS)}, got {level!r}")
+    runs = [kresling_bend_fe(design, state, h=h * 1e-3, strip_width=strip_width,
+                             strip_along=along * 1e-3, min_elements_across=2 * n_half,
+                             **kwargs)
+            for h, along, n_half in MESH_LEVELS[level]]
+    sizes = [along for _, along, _ in MESH_LEVELS[level]]
+    return richardson([r.K_B_Nm_per_rad for r in runs], sizes), runs
 
 
 def _finite(x: float) -> bool:

@@ -92,6 +92,8 @@ class ShellSolution:
         Total strain energy [J].
     cell_energy : (n_local_cells,) array
         Strain energy of every owned cell [J] (local to this rank).
+    cell_term_energy : dict
+        The same split into ``membrane``, ``bending``, ``shear``, ``drilling`` [J].
     n_dofs : int
         Number of unknowns (global, Dirichlet dofs included).
     assemble_time, solve_time : float
@@ -107,14 +109,19 @@ class ShellSolution:
     assemble_time: float
     solve_time: float
     shell_mesh: ShellMesh
+    cell_term_energy: dict | None = None
 
-    def energy_by_region(self) -> dict[int, float]:
-        """Strain energy per region tag [J] (summed over ranks)."""
+    def energy_by_region(self, term: str | None = None) -> dict[int, float]:
+        """Strain energy per region tag [J] (summed over ranks).
+
+        ``term``: one of ``"membrane", "bending", "shear", "drilling"`` (default: all).
+        """
         mt = self.shell_mesh.cell_tags
         n = len(self.cell_energy)
         tags = np.zeros(n, dtype=np.int64)
         tags[mt.indices] = mt.values
-        local = {int(k): float(self.cell_energy[tags == k].sum()) for k in np.unique(tags)}
+        e = self.cell_energy if term is None else self.cell_term_energy[term]
+        local = {int(k): float(e[tags == k].sum()) for k in np.unique(tags)}
         comm = self.shell_mesh.mesh.comm
         out: dict[int, float] = {}
         for part in comm.allgather(local):
@@ -208,13 +215,16 @@ def _forms(V, shell_mesh, fields, frame, options: ShellOptions, membrane_voigt=N
                                else 0})
     dx_shear = ufl.dx(metadata={"quadrature_degree": options.shear_quadrature_degree})
 
-    def energy_terms(wa, wb):
+    def energy_terms(wa, wb, split=False):
         ea, ka, ga, da = strains(wa)
         eb, kb, gb, db = strains(wb)
-        return (membrane(ea, eb) * dx_full
-                + ufl.inner(plane(D, ka), kb) * dx_bend
-                + options.shear_correction * G * t * ufl.dot(ga, gb) * dx_shear
-                + kd * da * db * dx_full)
+        terms = {"membrane": membrane(ea, eb) * dx_full,
+                 "bending": ufl.inner(plane(D, ka), kb) * dx_bend,
+                 "shear": options.shear_correction * G * t * ufl.dot(ga, gb) * dx_shear,
+                 "drilling": kd * da * db * dx_full}
+        if split:
+            return terms
+        return terms["membrane"] + terms["bending"] + terms["shear"] + terms["drilling"]
 
     return energy_terms
 
@@ -400,11 +410,13 @@ def solve_shell(shell_mesh: ShellMesh,
     # Energy per cell: 1/2 a(w, w) tested against DG0 indicators
     Q0 = fem.functionspace(msh, ("DG", 0))
     q = ufl.TestFunction(Q0)
-    e_form = fem.form(0.5 * _scaled(energy_terms(w, w), q))
-    e_vec = fem.assemble_vector(e_form)
-    e_vec.scatter_reverse(_add_mode())
     n_local = msh.topology.index_map(tdim).size_local
-    cell_energy = e_vec.array[Q0.dofmap.list[:n_local, 0]].copy()
+    term_energy = {}
+    for name, term in energy_terms(w, w, split=True).items():
+        e_vec = fem.assemble_vector(fem.form(0.5 * _scaled(term, q)))
+        e_vec.scatter_reverse(_add_mode())
+        term_energy[name] = e_vec.array[Q0.dofmap.list[:n_local, 0]].copy()
+    cell_energy = sum(term_energy.values())
     from mpi4py import MPI
 
     energy = comm.allreduce(float(cell_energy.sum()), op=MPI.SUM)
@@ -414,7 +426,7 @@ def solve_shell(shell_mesh: ShellMesh,
     n_dofs = V.dofmap.index_map.size_global * V.dofmap.index_map_bs
     return ShellSolution(u=u, theta=theta, strain_energy=energy, cell_energy=cell_energy,
                          n_dofs=int(n_dofs), assemble_time=t1 - t0, solve_time=t2 - t1,
-                         shell_mesh=shell_mesh)
+                         shell_mesh=shell_mesh, cell_term_energy=term_energy)
 
 
 def _scaled(form, q):
