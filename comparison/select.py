@@ -83,7 +83,7 @@ class Selection(NamedTuple):
     runners_up: list[dict[str, Any]]  #: next best candidates, best first
     unconstrained_best: dict[str, Any]  #: the largest ratio over all valid rows
     neighbours: dict[str, dict[str, Any] | None]  #: grid neighbours of ``best``
-    F_snap_fraction_below: float  #: share of the other candidates with a smaller F_snap
+    F_snap_rank: int  #: rank of the best design's F_snap among the candidates (1: largest)
 
 
 def _score(row: dict[str, Any]) -> tuple:
@@ -132,12 +132,12 @@ def select_design(rows: Sequence[dict[str, Any]], constraints: Constraints | Non
         raise ValueError(f"no design of the {len(valid)} satisfies the constraints ({detail})")
     ranked = sorted(candidates, key=_score, reverse=True)
     best = ranked[0]
-    below = sum(r["F_snap_N"] < best["F_snap_N"] for r in candidates)
+    above = sum(r["F_snap_N"] > best["F_snap_N"] for r in candidates)
     return Selection(
         best=best, constraints=constraints, total=len(rows), valid=len(valid),
         candidates=len(candidates), excluded=excluded, runners_up=ranked[1:1 + n_runners_up],
         unconstrained_best=max(valid, key=_score), neighbours=_neighbours(best, valid),
-        F_snap_fraction_below=below / max(1, len(candidates) - 1),
+        F_snap_rank=1 + above,
     )
 
 
@@ -164,7 +164,7 @@ def selection_payload(selection: Selection) -> dict[str, Any]:
         "unconstrained_best": _summary(selection.unconstrained_best),
         "neighbours": {k: None if v is None else _summary(v)
                        for k, v in selection.neighbours.items()},
-        "F_snap_percentile_among_candidates": 100.0 * selection.F_snap_fraction_below,
+        "F_snap_rank_among_candidates": selection.F_snap_rank,
         "explanation": explain(selection),
     }
 
@@ -179,8 +179,8 @@ def explain(selection: Selection) -> str:
         f" ({'bistable' if b['bistable'] else 'not bistable'} in the bar-hinge model), "
         f"facet angle ratio {b['facet_angle_ratio']:.3f}",
         f"  best of {selection.candidates} candidates ({selection.valid} successful designs of "
-        f"{selection.total}); its F_snap is above that of "
-        f"{100 * selection.F_snap_fraction_below:.0f}% of the other candidates",
+        f"{selection.total}); its F_snap ranks {selection.F_snap_rank} of "
+        f"{selection.candidates} (1 = largest)",
     ]
     if selection.excluded:
         lines.append("  constraints: " + ", ".join(

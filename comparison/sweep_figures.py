@@ -34,12 +34,16 @@ def _ok(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
     return [r for r in rows if r["status"] == "ok"]
 
 
-def _map_figure(rows, column: str, label: str, title: str, path: Path, log: bool = False):
+def _map_figure(rows, column: str, label: str, title: str, path: Path, log: bool = False,
+                snap: bool = False):
+    """Maps over (lam, L0), one panel per N.  ``snap``: grey out the designs without a limit
+    point on the snap path and draw the boundary of the bistable designs (dashed)."""
     from matplotlib.colors import LogNorm, Normalize
     from matplotlib.figure import Figure
 
     Ns = sorted({r["N"] for r in rows})
-    values = np.array([r[column] for r in rows], dtype=float)
+    shown = [r for r in rows if not snap or r["snap_limit_point"]]
+    values = np.array([r[column] for r in shown], dtype=float)
     finite = values[np.isfinite(values)]
     norm_cls = LogNorm if log and finite.min() > 0 else Normalize
     norm = norm_cls(vmin=finite.min(), vmax=finite.max())
@@ -51,13 +55,22 @@ def _map_figure(rows, column: str, label: str, title: str, path: Path, log: bool
         lams = sorted({r["lam"] for r in sub})
         L0s = sorted({r["L0_mm"] for r in sub})
         grid = np.full((len(L0s), len(lams)), np.nan)
+        bistable = np.full((len(L0s), len(lams)), np.nan)
         for r in sub:
-            grid[L0s.index(r["L0_mm"]), lams.index(r["lam"])] = r[column]
+            i, j = L0s.index(r["L0_mm"]), lams.index(r["lam"])
+            if not snap or r["snap_limit_point"]:
+                grid[i, j] = r[column]
+            bistable[i, j] = float(bool(r["bistable"]))
+        grid = np.ma.masked_invalid(grid)
+        ax.set_facecolor("0.85")
         mesh = ax.pcolormesh(lams, L0s, grid, shading="nearest", norm=norm, cmap="viridis")
-        if len(lams) > 1 and len(L0s) > 1 and np.isfinite(grid).all():
+        if len(lams) > 1 and len(L0s) > 1 and grid.count() >= 4:
             levels = np.unique(np.round(np.quantile(finite, [0.1, 0.3, 0.5, 0.7, 0.9]), 1))
             cs = ax.contour(lams, L0s, grid, levels=levels, colors="white", linewidths=0.6)
             ax.clabel(cs, fontsize=6, fmt="%g")
+            if snap and 0 < np.nansum(bistable) < np.isfinite(bistable).sum():
+                ax.contour(lams, L0s, np.ma.masked_invalid(bistable), levels=[0.5],
+                           colors="black", linewidths=0.9, linestyles="--")
         ax.set_title(f"N = {N}")
         ax.set_xlabel(r"angle ratio $\lambda$")
     axes[0].set_ylabel(r"$L_{(0)}$ [mm]")
@@ -81,7 +94,7 @@ def _facet_figure(rows, path: Path):
                            [r["stiffness_ratio"] for r in rows]) if len(rows) > 2 else np.nan
     ax.set_xlabel("facet angle ratio (state 1 / state 0)")
     ax.set_ylabel(r"stiffness ratio $K_B^{(1)} / K_B^{(0)}$")
-    ax.set_title(f"every design of the sweep ({len(rows)}), Spearman rho = {rho:.3f}")
+    ax.set_title(f"{len(rows)} designs, Spearman rank correlation {rho:.3f}", fontsize=9)
     ax.legend(fontsize=7)
     fig.savefig(path, dpi=150)
     return path
@@ -91,7 +104,9 @@ def sweep_figures(rows: Sequence[dict[str, Any]], out_dir: str | os.PathLike) ->
     """Write the three figures of the study into ``out_dir``; return their paths.
 
     * stiffness ratio maps over (lam, L0), one panel per N (paper Fig. 4b);
-    * snap-through force maps [N] (Fig. 4c);
+    * snap-through force maps [N] (Fig. 4c); designs without a limit point on the snap path
+      (no snap-through, only the force at full stroke) are grey, and a dashed line bounds
+      the bistable designs;
     * facet angle ratio against stiffness ratio for every design (Fig. 5).
 
     Only rows with status "ok" are drawn.
@@ -109,7 +124,9 @@ def sweep_figures(rows: Sequence[dict[str, Any]], out_dir: str | os.PathLike) ->
     return [
         _map_figure(ok, "stiffness_ratio", r"$K_B^{(1)} / K_B^{(0)}$",
                     "bending stiffness ratio (bar-hinge)", out / FIGURE_NAMES["ratio"], log=True),
-        _map_figure(ok, "F_snap_N", r"$F_{snap}$ [N]", "axial snap-through force (bar-hinge)",
-                    out / FIGURE_NAMES["snap"]),
+        _map_figure(ok, "F_snap_N", r"$F_{snap}$ [N]",
+                    "axial snap-through force (bar-hinge); grey: no limit point, "
+                    "dashed: bistable boundary (bistable at high lam, low L0)",
+                    out / FIGURE_NAMES["snap"], snap=True),
         _facet_figure(ok, out / FIGURE_NAMES["facet"]),
     ]
