@@ -264,3 +264,29 @@ def test_gmsh_session_finalizes_on_error_and_respects_a_callers_session(design):
 def test_triangle_areas_of_a_unit_triangle():
     pts = np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0]])
     assert triangle_areas(pts, np.array([[0, 1, 2]]))[0] == pytest.approx(0.5)
+
+
+def test_structured_strips_strip_along():
+    import numpy as np
+    import pytest
+
+    from bar_hinge.design import KreslingDesign
+    from meshes.quality import triangle_areas
+    from meshes.surface import MeshOptions, mesh_modules
+
+    d = KreslingDesign.from_mm(8, 30, 30, 0.8)
+    base = dict(strip_width=1e-3, h=8e-3, min_elements_across=2)
+    m = mesh_modules(d, [1], MeshOptions(strip_along=4e-3, **base))
+    ref = mesh_modules(d, [1], MeshOptions(**base))
+    asm = m.assembly
+    total = triangle_areas(asm.structure.nodes, asm.triangles).sum()
+    assert m.areas().sum() == pytest.approx(total, rel=1e-12)
+    assert np.allclose(m.points[m.node_vertex], asm.structure.nodes, atol=0)
+    strips = m.region_counts()
+    assert strips["crease_valley"] < 0.5 * ref.region_counts()["crease_valley"]
+    assert m.n_triangles < ref.n_triangles
+    # one element across each half strip: no strip vertex strictly inside the half strip band
+    valley = m.select("crease_valley")
+    assert len(valley) % 2 == 0
+    with pytest.raises(ValueError, match="strip_along"):
+        MeshOptions(strip_along=-1.0)

@@ -81,3 +81,31 @@ def test_cli_without_fe_stack_says_how_to_install(monkeypatch, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert code == 2
     assert len(err) == 1 and "pip install -e '.[fe]'" in err[0]
+
+
+def test_deformed_shape_vtu_and_membrane_options(tmp_path):
+    import meshio
+    import numpy as np
+
+    d = KreslingDesign.from_mm(8, 30, 30, 0.8)
+    path = tmp_path / "bend.vtu"
+    kw = dict(h=12e-3, strip_width=3e-3, min_elements_across=1, strip_along=6e-3)
+    r = kresling_bend_fe(d, 1, vtk_path=path, return_displacement=True, **kw)
+    m = meshio.read(path)
+    u = m.point_data["displacement"]
+    assert u.shape == (len(m.points), 3) and np.allclose(u, r.vertex_displacement)
+    # the load patch end_polygon_2 is pushed by y = 1 mm
+    tags = {"end_polygon_2": None}
+    from meshes.surface import MeshOptions, mesh_modules
+
+    km = mesh_modules(d, [1, 1], MeshOptions(strip_width=3e-3, h=12e-3, min_elements_across=1,
+                                             strip_along=6e-3))
+    tags["end_polygon_2"] = km.group_tags["end_polygon_2"]
+    loaded = np.unique(km.triangles[km.group == tags["end_polygon_2"]])
+    assert np.allclose(u[loaded, 1], -1e-3, rtol=1e-9)
+    assert np.all(m.cell_data["energy_density_J_per_m2"][0] >= -1e-12)
+    iso = kresling_bend_fe(d, 1, membrane="isotropic", **kw)
+    assert iso.K_B_Nm_per_rad > 5 * r.K_B_Nm_per_rad  # the stiff isotropic facets of before
+    assert r.energy_fraction_by_term["membrane"]["facet"] > 0.5
+    with pytest.raises(ValueError, match="membrane"):
+        kresling_bend_fe(d, 1, membrane="x", **kw)
