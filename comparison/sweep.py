@@ -37,6 +37,7 @@ import sys
 import time
 from collections.abc import Callable, Iterable, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, wait
+from contextlib import contextmanager
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any, NamedTuple
@@ -94,7 +95,8 @@ _STR_COLUMNS = {"status", "error"}
 
 
 class SweepConfigError(ValueError):
-    """An existing sweep file was written with other settings (or is not a sweep file)."""
+    """An existing sweep file was written with other settings, is not a sweep file, or is
+    being written by another sweep."""
 
 
 class DesignPoint(NamedTuple):
@@ -538,11 +540,38 @@ def _prepare(out: Path | None, config: SweepConfig) -> dict[tuple, dict[str, Any
     return {}
 
 
+@contextmanager
+def _exclusive(path: Path | None):
+    """Hold ``<path>.lock`` so that two sweeps never write the same file at once."""
+    if path is None:
+        yield
+        return
+    import fcntl
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    lock_path = path.with_name(path.name + ".lock")
+    with open(lock_path, "w") as lock:
+        try:
+            fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            raise SweepConfigError(f"{path} is being written by another sweep (locked by "
+                                   f"{lock_path}); wait for it or choose another --out") from None
+        try:
+            yield
+        finally:
+            lock_path.unlink(missing_ok=True)
+
+
 def _run(points, out, config, executor, n_workers, chunksize, progress) -> SweepResult:
+    path = Path(out) if out is not None else None
+    with _exclusive(path):
+        return _run_locked(points, path, config, executor, n_workers, chunksize, progress)
+
+
+def _run_locked(points, path, config, executor, n_workers, chunksize, progress) -> SweepResult:
     from tqdm import tqdm
 
     t0 = time.perf_counter()
-    path = Path(out) if out is not None else None
     requested: dict[tuple, DesignPoint] = {}
     for p in points:
         key = point_key(p)

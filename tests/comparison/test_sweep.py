@@ -355,3 +355,14 @@ def test_mpi_sweep_matches_the_process_pool(study, tmp_path):
     reference = [r for r in result.rows if r["N"] in (4, 8) and r["lam"] == 0.8
                  and r["L0_mm"] in (15.0, 60.0)]
     assert _strip(rows) == _strip(reference)
+
+
+def test_two_sweeps_never_write_the_same_file(tmp_path):
+    import fcntl
+
+    path = tmp_path / "busy.csv"
+    with open(tmp_path / "busy.csv.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)  # another sweep holds the file
+        with pytest.raises(SweepConfigError, match="being written by another sweep"):
+            run_sweep(grid_points((4,), (0.8,), (30.0,)), path, workers=1, progress=False)
+    assert not path.exists()
