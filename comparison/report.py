@@ -42,7 +42,7 @@ class ReportConfig:
 
     quick: bool = False
     fe: bool | None = None
-    fe_h_mm: tuple[float, ...] = (4.0, 2.8284271247461903, 2.0)
+    fe_levels: str = "full"
     fe_strip_width_mm: float = 1.0
     sweep: bool = True
     arm: bool = True
@@ -57,8 +57,21 @@ class ReportConfig:
         if cfg.fe is None:
             cfg = replace(cfg, fe=fe_available())
         if cfg.quick:
-            cfg = replace(cfg, fe_h_mm=(8.0,))
+            cfg = replace(cfg, fe_levels="coarse")
         return cfg
+
+    def fe_mesh_levels(self) -> list[dict]:
+        """The FE meshes of the Table: keyword arguments of ``kresling_bend_fe`` (SI).
+
+        ``"full"`` and ``"quick"`` are the three-mesh sequences of
+        :data:`shell_fe.kresling_bend.MESH_LEVELS`; ``"coarse"`` is the first mesh of
+        ``"quick"`` alone (no extrapolation: the quick report shows trends only).
+        """
+        from shell_fe.kresling_bend import MESH_LEVELS
+
+        name = "quick" if self.fe_levels == "coarse" else self.fe_levels
+        levels = [_level_kwargs(level) for level in MESH_LEVELS[name]]
+        return levels[:1] if self.fe_levels == "coarse" else levels
 
 
 @dataclass
@@ -89,6 +102,20 @@ class _Progress:
             self.bar.close()
 
 
+def _level_kwargs(level) -> dict:
+    """A MESH_LEVELS entry, ``(h_mm, strip_along_mm, elements across a half strip)`` or a
+    dict of keyword arguments of ``kresling_bend_fe``, as keyword arguments in SI."""
+    if isinstance(level, dict):
+        return dict(level)
+    h, along, n_half = level[:3]
+    return {"h": h * 1e-3, "strip_along": along * 1e-3, "min_elements_across": 2 * int(n_half)}
+
+
+def _level_size(kwargs: dict) -> float:
+    """The mesh size the Richardson extrapolation uses (the along-strip element length)."""
+    return float(kwargs.get("strip_along", kwargs.get("h")))
+
+
 def _key(N, lam, L0):
     return f"N={N}, lam={lam}, L0={L0:g} mm"
 
@@ -101,11 +128,11 @@ def _bar_hinge_entry(scene: Scene, test: str, state: int) -> dict:
     return public(run_bar_hinge_case(scene, Case(test, states)))
 
 
-def _fe_entry(design: KreslingDesign, state: int, h_mm: float, w_mm: float,
+def _fe_entry(design: KreslingDesign, state: int, level: dict, w_mm: float,
               **kwargs) -> dict:
     from shell_fe.kresling_bend import kresling_bend_fe
 
-    r = kresling_bend_fe(design, state, h=h_mm * 1e-3, strip_width=w_mm * 1e-3, **kwargs)
+    r = kresling_bend_fe(design, state, strip_width=w_mm * 1e-3, **level, **kwargs)
     return {"K_B_Nm_per_rad": r.K_B_Nm_per_rad, "n_dofs": r.n_dofs,
             "n_triangles": r.n_triangles, "h_mm": r.h_mm, "strip_width_mm": r.strip_width_mm,
             "mesh_time_s": r.mesh_time_s, "solve_time_s": r.solve_time_s,
@@ -150,18 +177,21 @@ def _section_table(cfg: ReportConfig, cache: ResultCache, prog: _Progress, fig_d
         prog.step(f"snap {key}")
         fe = {}
         if cfg.fe:
+            levels = cfg.fe_mesh_levels()
             for state in (1, 0):
                 runs = []
-                for h in cfg.fe_h_mm:
+                for level in levels:
                     runs.append(cache.get(
-                        {"what": "fe_bend", "design": key, "state": state, "h_mm": h,
+                        {"what": "fe_bend", "design": key, "state": state, "level": level,
                          "w_mm": cfg.fe_strip_width_mm},
-                        lambda st=state, h=h, d=scene.design: _fe_entry(
-                            d, st, h, cfg.fe_strip_width_mm)))
-                    prog.step(f"FE {key} ({state}) h={h:.2g}")
-                entry = {"runs": runs, "K_B_Nm_per_rad": runs[-1]["K_B_Nm_per_rad"]}
+                        lambda st=state, lv=level, d=scene.design: _fe_entry(
+                            d, st, lv, cfg.fe_strip_width_mm)))
+                    prog.step(f"FE {key} ({state})")
+                entry = {"runs": runs, "K_B_Nm_per_rad": runs[-1]["K_B_Nm_per_rad"],
+                         "K_B_finest_Nm_per_rad": runs[-1]["K_B_Nm_per_rad"]}
                 if len(runs) == 3:
-                    rich = _richardson([r["K_B_Nm_per_rad"] for r in runs], cfg.fe_h_mm)
+                    rich = _richardson([r["K_B_Nm_per_rad"] for r in runs],
+                                       [_level_size(lv) for lv in levels])
                     entry.update(rich)
                     entry["K_B_Nm_per_rad"] = rich["extrapolated_Nm_per_rad"]
                 fe[state] = entry
@@ -169,6 +199,7 @@ def _section_table(cfg: ReportConfig, cache: ResultCache, prog: _Progress, fig_d
         exp1, exp0 = PAPER_TABLE[key]["exp1"], PAPER_TABLE[key]["exp0"]
         paper1, paper0 = PAPER_TABLE[key]["bh"]
         k1, k0 = bh[1]["K_B_Nm_per_rad"], bh[0]["K_B_Nm_per_rad"]
+        t1, t0 = bh[1]["K_B_tangent_Nm_per_rad"], bh[0]["K_B_tangent_Nm_per_rad"]
         f1 = fe[1]["K_B_Nm_per_rad"] if fe else None
         f0 = fe[0]["K_B_Nm_per_rad"] if fe else None
         row = {
@@ -192,8 +223,8 @@ def _section_table(cfg: ReportConfig, cache: ResultCache, prog: _Progress, fig_d
             "bh_vs_paper_bh_K_B1": _rel(k1, paper1), "bh_vs_paper_bh_K_B0": _rel(k0, paper0),
             "fe_vs_exp_K_B1": _rel(f1, exp1[0]), "fe_vs_exp_K_B0": _rel(f0, exp0[0]),
             "fe_vs_exp_ratio": _rel(f1 / f0, PAPER_TABLE[key]["ratio_exp"][0]) if fe else None,
-            "bh_vs_fe_K_B1": _rel(k1, f1), "bh_vs_fe_K_B0": _rel(k0, f0),
-            "bh_vs_fe_ratio": _rel(k1 / k0, f1 / f0) if fe else None,
+            "bh_vs_fe_K_B1": _rel(t1, f1), "bh_vs_fe_K_B0": _rel(t0, f0),
+            "bh_vs_fe_ratio": _rel(t1 / t0, f1 / f0) if fe else None,
             "F_snap_N": snap["F_snap_N"], "bistable": snap["bistable"],
         }
         rows.append(row)
@@ -237,7 +268,7 @@ def _section_table(cfg: ReportConfig, cache: ResultCache, prog: _Progress, fig_d
             f"<td>{f(r['fe_K_B1_Nm_per_rad'])}</td><td>{f(r['fe_K_B0_Nm_per_rad'])}</td>"
             f"<td>{f(r['fe_ratio'], 2)}</td></tr>")
     err_head = ("<tr><th>design</th><th>bar-hinge vs exp. K_B(1) / K_B(0) / ratio</th>"
-                "<th>shell FE vs exp.</th><th>bar-hinge vs shell FE</th>"
+                "<th>shell FE vs exp.</th><th>bar-hinge tangent vs shell FE</th>"
                 "<th>bar-hinge vs paper's bar-hinge</th><th>FE discretization error (1) / (0)"
                 "</th></tr>")
     err_body = [
@@ -252,11 +283,17 @@ def _section_table(cfg: ReportConfig, cache: ResultCache, prog: _Progress, fig_d
         f"<td>{_fmt_abs_pct(r['fe_K_B1_rel_discretization_error'])} / "
         f"{_fmt_abs_pct(r['fe_K_B0_rel_discretization_error'])}</td></tr>"
         for r in rows]
-    fe_note = (f"Shell FE: linear response, Richardson extrapolation over h = "
-               f"{', '.join(f'{h:.3g}' for h in cfg.fe_h_mm)} mm, strip width "
-               f"{cfg.fe_strip_width_mm:g} mm." if cfg.fe and len(cfg.fe_h_mm) == 3 else
-               (f"Shell FE: one coarse mesh, h = {cfg.fe_h_mm[0]:g} mm (quick report, not "
-                "mesh-converged)." if cfg.fe else "Shell FE: not installed, not run."))
+    if cfg.fe:
+        lv = cfg.fe_mesh_levels()
+        sizes = ", ".join(f"{_level_size(k) * 1e3:.3g}" for k in lv)
+        fe_note = (f"Shell FE: linear response, Richardson extrapolation over three meshes "
+                   f"(along-strip element size {sizes} mm), strip width "
+                   f"{cfg.fe_strip_width_mm:g} mm; the bar-hinge comparison uses the "
+                   "bar-hinge tangent K_B (both linear)." if len(lv) == 3 else
+                   f"Shell FE: one coarse mesh ({sizes} mm along the strips; quick report, "
+                   "not mesh-converged).")
+    else:
+        fe_note = "Shell FE: not installed or switched off, not run."
     sec.html += [
         "<p>K_B in N m/rad. Bar-hinge K_B: slope of the moment-angle curve over 0-5 mm "
         "(<code>docs/bend.md</code>); tangent and 5 mm secant are in <code>table.csv</code>. "
@@ -371,7 +408,8 @@ def _section_stability(cfg: ReportConfig, cache: ResultCache, prog: _Progress) -
 
 def _fe_stability(cfg: ReportConfig) -> list[dict]:
     d = KreslingDesign.from_mm(8, 30.0, 15.0, 0.8)
-    h = 8.0 if cfg.quick else 4.0
+    levels = cfg.fe_mesh_levels()
+    level = levels[0] if cfg.quick else levels[min(1, len(levels) - 1)]
     cases = [("strip width", {"w_mm": w}) for w in ((0.5, 1.0) if cfg.quick
                                                     else (0.25, 0.5, 1.0, 2.0))]
     cases += [("facet/crease bending contrast", {"w_mm": 1.0, "facet_bending_factor": c})
@@ -379,9 +417,10 @@ def _fe_stability(cfg: ReportConfig) -> list[dict]:
     rows = []
     for label, kw in cases:
         w = kw.pop("w_mm")
-        row = {"case": label, "state": 0, "h_mm": h, "strip_width_mm": w, **kw}
+        row = {"case": label, "state": 0, "strip_along_mm": _level_size(level) * 1e3,
+               "strip_width_mm": w, **kw}
         try:
-            e = _fe_entry(d, 0, h, w, **kw)
+            e = _fe_entry(d, 0, level, w, **kw)
             ok = math.isfinite(e["K_B_Nm_per_rad"]) and e["K_B_Nm_per_rad"] > 0
             row |= {"status": "converged" if ok else "non-finite",
                     "K_B_Nm_per_rad": e["K_B_Nm_per_rad"], "n_dofs": e["n_dofs"],
@@ -424,16 +463,19 @@ def _fe_calibration(cfg: ReportConfig) -> list[dict]:
 
     from .studies import KF_MEAN, KF_STD
 
-    h = 8.0 if cfg.quick else 4.0
+    levels = cfg.fe_mesh_levels()
+    level = levels[0] if cfg.quick else levels[min(1, len(levels) - 1)]
     designs = TABLE_DESIGNS[:1] if cfg.quick else TABLE_DESIGNS
     rows = []
     for N, lam, L0 in designs:
         d = KreslingDesign.from_mm(N, 30.0, L0, lam)
         for kf in (KF_MEAN - KF_STD, KF_MEAN, KF_MEAN + KF_STD):
             stiff = KreslingStiffness(crease=kf)
-            k1 = _fe_entry(d, 1, h, cfg.fe_strip_width_mm, stiffness=stiff)["K_B_Nm_per_rad"]
-            k0 = _fe_entry(d, 0, h, cfg.fe_strip_width_mm, stiffness=stiff)["K_B_Nm_per_rad"]
-            rows.append({"N": N, "lam": lam, "L0_mm": L0, "h_mm": h, "kf_N_per_rad": kf,
+            w = cfg.fe_strip_width_mm
+            k1 = _fe_entry(d, 1, level, w, stiffness=stiff)["K_B_Nm_per_rad"]
+            k0 = _fe_entry(d, 0, level, w, stiffness=stiff)["K_B_Nm_per_rad"]
+            rows.append({"N": N, "lam": lam, "L0_mm": L0,
+                         "strip_along_mm": _level_size(level) * 1e3, "kf_N_per_rad": kf,
                          "K_B1_Nm_per_rad": k1, "K_B0_Nm_per_rad": k0, "ratio": k1 / k0})
     return rows
 
@@ -569,7 +611,7 @@ def build_report(out_dir: str | Path, config: ReportConfig | None = None, *,
             "quick" if cfg.quick else "full")
     cache = ResultCache(cache_dir or None)
     t0 = time.perf_counter()
-    n_fe = (len(TABLE_DESIGNS) * 2 * len(cfg.fe_h_mm) + 2) if cfg.fe else 0
+    n_fe = (len(TABLE_DESIGNS) * 2 * len(cfg.fe_mesh_levels()) + 2) if cfg.fe else 0
     prog = _Progress(total=len(TABLE_DESIGNS) * 3 + 2 + 1 + 1 + 1 + 2 + n_fe, enabled=progress)
     try:
         with atomic_directory(out_dir) as tmp:
@@ -594,7 +636,8 @@ def build_report(out_dir: str | Path, config: ReportConfig | None = None, *,
                     sections.append(s)
             runtime = time.perf_counter() - t0
             meta = {"runtime_s": runtime, "quick": cfg.quick, "shell_fe": bool(cfg.fe),
-                    "fe_h_mm": list(cfg.fe_h_mm), "fe_strip_width_mm": cfg.fe_strip_width_mm,
+                    "fe_mesh_levels": cfg.fe_mesh_levels() if cfg.fe else None,
+                    "fe_strip_width_mm": cfg.fe_strip_width_mm,
                     "python": platform.python_version(), "cache_hits": cache.hits,
                     "cache_misses": cache.misses,
                     "units": "lengths mm, K_B N m/rad, forces N, times s (keys say so)"}
