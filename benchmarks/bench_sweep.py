@@ -63,8 +63,8 @@ def main() -> None:
                   f"{1e3 * result.wall_time / len(points):6.1f} ms/design wall, "
                   f"{1e3 * busy / len(points):6.1f} ms/design in the workers, "
                   f"{result.errors} errors (load average {load:.2f} after the run)")
-        base = workers[0]
-        for k in workers[1:]:
+        base = min(workers)
+        for k in sorted(set(workers) - {base}):
             print(f"  speed-up {base} -> {k} workers: {times[base] / times[k]:.2f}")
         if not args.quick:
             for k in workers:
