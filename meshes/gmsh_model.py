@@ -74,7 +74,8 @@ def mesh_options(h: float, h_strip: float) -> dict[str, float]:
 
 
 def add_layout(gmsh, layout: SurfaceLayout, h: float, h_strip: float, grading: float,
-               strip_along: float | None = None, n_across: int = 1) -> dict[str, int]:
+               strip_along: float | None = None, n_across: int = 1,
+               vertex_size: float | None = None) -> dict[str, int]:
     """Add the layout to the current Gmsh model; returns physical group name -> tag (dim 2).
 
     Parameters
@@ -89,6 +90,13 @@ def add_layout(gmsh, layout: SurfaceLayout, h: float, h_strip: float, grading: f
         Structured half strips: element length along the fold lines [m] and
         ``n_across`` elements across (transfinite trapezoids); ``None``: every curve
         uniform at ``h_strip`` and unstructured strips.
+    vertex_size : float, optional
+        Structured strips only: element length along the fold lines at their end
+        points (the ring vertices, where the mountain slits end) [m].  The fold and
+        inset lines of every half strip then get a parabolic size profile (Gmsh
+        "Bump"): ``vertex_size`` at both ends, ``strip_along`` in the middle, i.e. the
+        size grows about linearly with the distance from a vertex; the plate interiors
+        grade from ``vertex_size`` at their corners.  ``None``: uniform along.
     """
     geo = gmsh.model.geo
     for i, (x, y, z) in enumerate(layout.points):
@@ -98,21 +106,27 @@ def add_layout(gmsh, layout: SurfaceLayout, h: float, h_strip: float, grading: f
     counts = [max(2, math.ceil(lengths[c] / h_strip - 1e-9) + 1)
               for c in range(len(layout.curves))]
     trapezoids = []
+    bump: dict[int, float] = {}
     if strip_along is not None:
         # half strips: the fold line and its inset line get the same count (from the fold
         # length and strip_along), the bisectors n_across elements
         for s, patch in enumerate(layout.patches):
             if len(patch.loop) == 4 and layout.curve_kind[abs(patch.loop[0]) - 1] >= 0:
                 fold, bis_j, ins, bis_i = (abs(c) - 1 for c in patch.loop)
-                n = max(2, math.ceil(lengths[fold] / strip_along - 1e-9) + 1)
+                n, coef = _along_count(lengths[fold], strip_along, vertex_size)
                 counts[fold] = counts[ins] = n
+                if coef < 1.0:
+                    bump[fold] = bump[ins] = coef
                 counts[bis_i] = counts[bis_j] = n_across + 1
                 trapezoids.append(s)
     for c, (p, q) in enumerate(layout.curves):
         geo.addLine(int(p) + 1, int(q) + 1, tag=c + 1)
         # every curve lies in a strip (fold lines, inset lines at w/2, bisectors): uniform
         # spacing set directly (integrating the background field on curves is slow)
-        geo.mesh.setTransfiniteCurve(c + 1, counts[c])
+        if c in bump:
+            geo.mesh.setTransfiniteCurve(c + 1, counts[c], "Bump", bump[c])
+        else:
+            geo.mesh.setTransfiniteCurve(c + 1, counts[c])
     for s, patch in enumerate(layout.patches):
         geo.addCurveLoop(list(patch.loop), tag=s + 1)
         geo.addPlaneSurface([s + 1], tag=s + 1)
@@ -134,8 +148,27 @@ def add_layout(gmsh, layout: SurfaceLayout, h: float, h_strip: float, grading: f
             gmsh.model.addPhysicalGroup(1, [c + 1 for c in curves], tag=tag, name=name)
 
     _add_size_field(gmsh, layout, h, h_strip if strip_along is None else min(strip_along, h),
-                    grading)
+                    grading, vertex_size if strip_along is not None else None)
     return tags
+
+
+def _along_count(length: float, strip_along: float, vertex_size: float | None
+                 ) -> tuple[int, float]:
+    """Node count and Gmsh "Bump" coefficient of a fold line of ``length`` [m].
+
+    Uniform (coefficient 1): ``ceil(length / strip_along)`` elements.  Graded: the
+    Bump profile has the size ``s(u) = s_mid (1 - k u^2)``, ``u in [-1, 1]`` along the
+    line, ``k = 1 - coef`` and ``coef = vertex_size / s_mid`` the ratio of the end size
+    to the middle size; its element count is ``(length / s_mid) atanh(sqrt k) / sqrt k``.
+    """
+    n_uniform = max(1, math.ceil(length / strip_along - 1e-9))
+    if vertex_size is None or vertex_size >= strip_along:
+        return n_uniform + 1, 1.0
+    s_mid = min(strip_along, length)
+    coef = vertex_size / s_mid
+    k = 1.0 - coef
+    n = length / s_mid * math.atanh(math.sqrt(k)) / math.sqrt(k)
+    return max(2, math.ceil(n - 1e-9)) + 1, coef
 
 
 def _loop_corners(layout: SurfaceLayout, s: int) -> list[int]:
@@ -147,8 +180,8 @@ def _loop_corners(layout: SurfaceLayout, s: int) -> list[int]:
     return corners
 
 
-def _add_size_field(gmsh, layout: SurfaceLayout, h: float, h_strip: float, grading: float
-                    ) -> None:
+def _add_size_field(gmsh, layout: SurfaceLayout, h: float, h_strip: float, grading: float,
+                    vertex_size: float | None = None) -> None:
     """Size ``h_strip`` within ``w/2`` of a fold line, growing linearly to ``h``.
 
     The distance is measured *within each flat plate* (a side facet or a polygon
@@ -178,8 +211,23 @@ def _add_size_field(gmsh, layout: SurfaceLayout, h: float, h_strip: float, gradi
         field.setNumber(threshold, "SizeMax", h)
         field.setNumber(threshold, "DistMin", half)
         field.setNumber(threshold, "DistMax", half + max(h - h_strip, 0.0) / grading)
+        size = threshold
+        if vertex_size is not None and vertex_size < h_strip:
+            corners = sorted({int(p) for s in surfaces for c in layout.patches[s].loop
+                              if layout.curve_kind[abs(c) - 1] >= 0
+                              for p in layout.curves[abs(c) - 1]})
+            to_corner = field.add("Distance")
+            field.setNumbers(to_corner, "PointsList", [p + 1 for p in corners])
+            near = field.add("Threshold")
+            field.setNumber(near, "InField", to_corner)
+            field.setNumber(near, "SizeMin", vertex_size)
+            field.setNumber(near, "SizeMax", h)
+            field.setNumber(near, "DistMin", 0.0)
+            field.setNumber(near, "DistMax", (h - vertex_size) / grading)
+            size = field.add("Min")
+            field.setNumbers(size, "FieldsList", [threshold, near])
         restrict = field.add("Restrict")
-        field.setNumber(restrict, "InField", threshold)
+        field.setNumber(restrict, "InField", size)
         field.setNumbers(restrict, "SurfacesList", [s + 1 for s in surfaces])
         field.setNumber(restrict, "IncludeBoundary", 1)
         restricted.append(restrict)

@@ -63,6 +63,12 @@ class MeshOptions:
         and elements of length about ``strip_along`` along its fold line (elongated
         elements, aspect ``strip_along / h_strip``); the plate interiors grade from
         ``strip_along`` to ``h``.
+    vertex_size : float or None
+        With ``strip_along``: element length along the strips at the ring vertices
+        (the ends of every fold line and of the mountain slits) [m].  The size along
+        every strip grows from ``vertex_size`` at both ends to ``strip_along`` in the
+        middle (parabolic profile), and the plate interiors grade from ``vertex_size``
+        at their corners (rate ``grading``).  ``None`` (default): uniform along.
     """
 
     strip_width: float = 1.0e-3
@@ -71,6 +77,7 @@ class MeshOptions:
     grading: float = 0.5
     mountain: str = "slit"
     strip_along: float | None = None
+    vertex_size: float | None = None
 
     def __post_init__(self) -> None:
         for name in ("strip_width", "h", "grading"):
@@ -83,6 +90,11 @@ class MeshOptions:
         sa = self.strip_along
         if sa is not None and not (isinstance(sa, int | float) and math.isfinite(sa) and sa > 0):
             raise ValueError(f"strip_along must be None or a finite number > 0, got {sa!r}")
+        vs = self.vertex_size
+        if vs is not None and not (isinstance(vs, int | float) and math.isfinite(vs) and vs > 0):
+            raise ValueError(f"vertex_size must be None or a finite number > 0, got {vs!r}")
+        if vs is not None and sa is None:
+            raise ValueError("vertex_size needs strip_along (structured strips)")
         if self.mountain not in MOUNTAIN_MODES:
             raise ValueError(f"mountain must be one of {MOUNTAIN_MODES}, got {self.mountain!r}")
 
@@ -238,10 +250,12 @@ def mesh_assembly(assembly: KreslingAssembly, options: MeshOptions | None = None
             f"{estimate:.3g} triangles (more than {MAX_TRIANGLES}); increase h or the strip "
             "width, or decrease min_elements_across"
         )
-    with gmsh_session("kresling-mesh", mesh_options(options.h, options.h_strip)) as gmsh:
+    with gmsh_session("kresling-mesh", mesh_options(
+            options.h, min(options.h_strip, options.vertex_size or options.h_strip))) as gmsh:
         tags = add_layout(gmsh, layout, options.h, options.h_strip, options.grading,
                           strip_along=options.strip_along,
-                          n_across=options.n_across_half)
+                          n_across=options.n_across_half,
+                          vertex_size=options.vertex_size)
         gmsh.model.mesh.generate(2)
         raw = extract_mesh(gmsh, layout)
     patches = layout.patches

@@ -30,17 +30,26 @@ from .mesh import mesh_from_arrays
 from .model import ShellOptions, solve_shell
 from .spec import Fix, at_point, on_regions
 
-__all__ = ["FEBendResult", "MESH_LEVELS", "Richardson", "kresling_bend_converged",
-           "kresling_bend_fe", "kresling_bend_levels", "richardson", "vertex_values"]
+__all__ = ["DEFAULT_VERTEX_SIZE", "FEBendResult", "MESH_LEVELS", "Richardson",
+           "kresling_bend_converged", "kresling_bend_fe", "kresling_bend_levels", "richardson",
+           "vertex_values"]
+
+#: Element length along the strips at the ring vertices (the mountain-slit ends) used by
+#: :func:`kresling_bend_fe` whenever ``strip_along`` is given and ``vertex_size="auto"`` [m].
+#: The slit ends are crack tips of the membrane: without grading the K_B converge at order
+#: 0.3-0.8 and Richardson extrapolates wrongly; from 1 mm down to 62.5 um the K_B change by
+#: < 0.3 % per factor 4 below this size (``docs/shell_fe.md``, "Slit tips").
+DEFAULT_VERTEX_SIZE = 62.5e-6
 
 #: Recommended mesh sequences (``docs/shell_fe.md``): per level ``(h_mm, strip_along_mm,
-#: elements across a half strip)``, coarse first.  "full": everything refined by 2 (the
-#: Richardson estimate covers all mesh parameters); "quick": ``h`` and ``strip_along`` by
-#: sqrt(2) with one element across each half strip (its estimate covers h and the
-#: along-strip size only; the across-strip error is stated in the docs).
+#: elements across a half strip)``, coarse first; every level graded to
+#: :data:`DEFAULT_VERTEX_SIZE` at the ring vertices.  "full": ``strip_along`` and ``h``
+#: refined by 2 (Richardson over the along-strip size, observed order about 1), one element
+#: across each half strip (the across error is stated separately in the docs);
+#: "quick": the same sequence one step coarser.
 MESH_LEVELS = {
-    "full": ((16.0, 8.0, 1), (8.0, 4.0, 2), (4.0, 2.0, 4)),
-    "quick": ((16.0, 8.0, 1), (11.3137, 5.65685, 1), (8.0, 4.0, 1)),
+    "full": ((16.0, 8.0, 1), (8.0, 4.0, 1), (4.0, 2.0, 1)),
+    "quick": ((32.0, 16.0, 1), (16.0, 8.0, 1), (8.0, 4.0, 1)),
 }
 
 
@@ -91,7 +100,8 @@ class FEBendResult:
 def kresling_bend_fe(design, state: int, *, h: float = 2e-3, strip_width: float = 1e-3,
                      n_modules: int = 2, stiffness=None, facet_bending_factor: float = 100.0,
                      min_elements_across: int = 2, strip_along: float | None = None,
-                     membrane: str = "bar", options: ShellOptions | None = None,
+                     vertex_size: float | str | None = "auto", membrane: str = "bar",
+                     options: ShellOptions | None = None,
                      vtk_path=None, return_displacement: bool = False,
                      comm=None) -> FEBendResult:
     """Linear K_B of ``n_modules`` modules at one state with the shell model.
@@ -114,6 +124,11 @@ def kresling_bend_fe(design, state: int, *, h: float = 2e-3, strip_width: float 
     strip_along : float, optional
         Element length along the crease strips [m] (structured strip elements,
         :class:`meshes.surface.MeshOptions`); default: isotropic strip elements.
+    vertex_size : float, "auto" or None
+        With ``strip_along``: element length along the strips at the ring vertices [m]
+        (``MeshOptions.vertex_size``, graded meshes at the slit ends); ``"auto"``
+        (default): :data:`DEFAULT_VERTEX_SIZE` when ``strip_along`` is given, else none;
+        ``None``: no grading.
     membrane : {"bar", "isotropic"}
         ``"bar"`` (default): every facet and polygon cell gets the constant-strain
         tensor of its bar-hinge triangle (:func:`kresling_bar_membrane`);
@@ -134,6 +149,10 @@ def kresling_bend_fe(design, state: int, *, h: float = 2e-3, strip_width: float 
         raise ValueError(f"membrane must be 'bar' or 'isotropic', got {membrane!r}")
     if n_modules < 2 or n_modules % 2:
         raise ValueError(f"n_modules must be even and >= 2, got {n_modules}")
+    if isinstance(vertex_size, str):
+        if vertex_size != "auto":
+            raise ValueError(f"vertex_size must be a size [m], 'auto' or None, got {vertex_size!r}")
+        vertex_size = DEFAULT_VERTEX_SIZE if strip_along is not None else None
     t0 = time.perf_counter()
     payload = None
     km = None
@@ -147,7 +166,8 @@ def kresling_bend_fe(design, state: int, *, h: float = 2e-3, strip_width: float 
         km = mesh_modules(design, [state] * n_modules,
                           MeshOptions(strip_width=strip_width, h=h,
                                       min_elements_across=min_elements_across,
-                                      strip_along=strip_along))
+                                      strip_along=strip_along,
+                                      vertex_size=vertex_size))
         if membrane == "bar":
             bar_membrane = kresling_bar_membrane(km, stiffness or KreslingStiffness())
         asm = km.assembly

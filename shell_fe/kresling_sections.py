@@ -4,10 +4,17 @@ One object, two models: the sections are derived from the same
 :class:`bar_hinge.kresling.KreslingStiffness` (``k_c``, ``k_e``, bar rigidities)
 and the crease strip width ``w`` (``docs/shell_fe.md``, "Kresling sections").
 
-* Membrane rigidity (every region): a triangle of bars of rigidity ``EA`` is
-  equivalent, as a triangular lattice of spacing ``a``, to an isotropic sheet
-  with ``E t = 2 EA / (sqrt(3) a)`` and ``nu = 1/3``; ``a`` is the side of the
-  equilateral triangle with the area of a side facet.
+* Membrane (default, ``kresling_bend_fe(membrane="bar")``): every cell of a side
+  facet (interior and its three half strips) gets the anisotropic constant-strain
+  tensor ``C = (1/A) sum_i EA_i' L_i n_i n_i n_i n_i`` of its bar-hinge facet triangle,
+  every polygon-plate cell that of its bar-hinge polygon triangle
+  (:func:`kresling_bar_membrane`, :func:`bar_triangle_rigidities`: each bar's ``EA``
+  shared equally among the triangles on it; the soft mountain bars make every facet
+  soft along its mountain edge).  A membrane with this ``C`` stores exactly the bar
+  energy under every uniform strain.
+* Isotropic sheet (``membrane="isotropic"``, the former mapping, kept for comparison,
+  and the ``E t`` that sets the thickness below): ``E t = 2 EA / (sqrt(3) a)``,
+  ``nu = 1/3``, ``a`` the side of the equilateral triangle with the area of a facet.
 * Crease strip (valley, facet-polygon; a perforated crease): a strip of width
   ``w`` bent uniformly has rotational stiffness per unit length ``D / w``, so
   ``D_c = k_c w``.
@@ -17,10 +24,12 @@ and the crease strip width ``w`` (``docs/shell_fe.md``, "Kresling sections").
   ``beta = 100`` by default (a facet bent across its size ``a`` is ``beta``
   times stiffer than a crease).
 * Mountain creases are open slits (the mesh cuts them); the half strips along
-  the slit edges carry the crease section (bare, unreinforced sheet).
+  the slit edges carry the crease bending section (bare, unreinforced sheet) and,
+  with the bar membrane, their facet's tensor (``EA_m / 2`` along each bank).
 
 A section with membrane rigidity ``E t`` and bending rigidity ``D`` has
-``t = sqrt(12 (1 - nu^2) D / (E t))`` and ``E = (E t) / t``.
+``t = sqrt(12 (1 - nu^2) D / (E t))`` and ``E = (E t) / t``; with the bar membrane the
+sections set bending, transverse shear and drilling only.
 """
 
 from __future__ import annotations

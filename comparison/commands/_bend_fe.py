@@ -15,7 +15,9 @@ __all__ = ["INSTALL_HINT", "run_shell_fe"]
 INSTALL_HINT = ("--model shell-fe needs the FE stack (dolfinx, gmsh): "
                 "install it with pip install -e '.[fe]'")
 
-#: Default mesh size of the shell-FE bend [mm].
+#: Default mesh size of the shell-FE bend [mm]: the finest level of
+#: ``shell_fe.kresling_bend.MESH_LEVELS["full"]`` (h = 4 mm, strip_along = h / 2, one
+#: element across each half strip, graded to the ring vertices).
 DEFAULT_H_MM = 4.0
 
 
@@ -43,10 +45,13 @@ def run_shell_fe(args: argparse.Namespace) -> int:
     design = design_from_args(args)
     from mpi4py import MPI
 
-    from shell_fe.kresling_bend import kresling_bend_fe
+    from shell_fe.kresling_bend import DEFAULT_VERTEX_SIZE, kresling_bend_fe
 
+    # the mesh rule of MESH_LEVELS: structured strips with elements of h / 2 along them, one
+    # element across each half strip, graded to DEFAULT_VERTEX_SIZE at the ring vertices
     r = kresling_bend_fe(design, args.state, h=h, strip_width=w, n_modules=args.modules,
-                         stiffness=stiffness_from_args(args), min_elements_across=1)
+                         stiffness=stiffness_from_args(args), min_elements_across=2,
+                         strip_along=0.5 * h)
     if MPI.COMM_WORLD.rank != 0:
         return 0
     payload = {
@@ -63,6 +68,8 @@ def run_shell_fe(args: argparse.Namespace) -> int:
         "n_triangles": r.n_triangles,
         "h_mm": r.h_mm,
         "strip_width_mm": r.strip_width_mm,
+        "strip_along_mm": 0.5 * r.h_mm,
+        "vertex_size_mm": DEFAULT_VERTEX_SIZE * 1e3,
         "mpi_ranks": MPI.COMM_WORLD.size,
         "energy_fraction": r.energy_fraction,
         "solve_time_s": r.solve_time_s,

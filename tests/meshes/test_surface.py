@@ -290,3 +290,37 @@ def test_structured_strips_strip_along():
     assert len(valley) % 2 == 0
     with pytest.raises(ValueError, match="strip_along"):
         MeshOptions(strip_along=-1.0)
+
+
+def test_vertex_grading_refines_strips_at_ring_vertices():
+    from meshes.gmsh_model import _along_count
+    from meshes.surface import mesh_modules
+
+    # the Bump count: coefficient 1 gives the uniform count, the integral is atanh(sqrt k)/sqrt k
+    assert _along_count(40e-3, 4e-3, None) == (11, 1.0)
+    n, coef = _along_count(40e-3, 4e-3, 0.04e-3)
+    k = 1 - 0.01
+    assert coef == pytest.approx(0.01)
+    assert n - 1 == math.ceil(10 * math.atanh(math.sqrt(k)) / math.sqrt(k))
+    d = KreslingDesign.from_mm(8, 30, 30, 0.8)
+    base = dict(strip_width=1e-3, h=8e-3, min_elements_across=2, strip_along=4e-3)
+    uniform = mesh_modules(d, [1], MeshOptions(**base))
+    graded = mesh_modules(d, [1], MeshOptions(vertex_size=0.1e-3, **base))
+    asm = graded.assembly
+    assert graded.areas().sum() == pytest.approx(uniform.areas().sum(), rel=1e-12)
+    assert np.allclose(graded.points[graded.node_vertex], asm.structure.nodes, atol=0)
+    # the slit edges next to the ring vertices are about vertex_size long, in the middle ~4 mm
+    e = graded.slit_edges
+    length = np.linalg.norm(graded.points[e[:, 1]] - graded.points[e[:, 0]], axis=1)
+    ring = set(graded.node_vertex.tolist()) - set(graded.node_vertex[asm.ring_centres].tolist())
+    at_vertex = np.array([a in ring or b in ring for a, b in e.tolist()])
+    assert at_vertex.sum() == 2 * len(graded.layout.slit_curves)
+    assert np.all(length[at_vertex] < 0.2e-3)
+    assert length.max() == pytest.approx(4e-3, rel=0.25)
+    u = uniform.slit_edges
+    assert np.linalg.norm(uniform.points[u[:, 1]] - uniform.points[u[:, 0]], axis=1).min() > 3e-3
+    assert graded.n_triangles > uniform.n_triangles
+    with pytest.raises(ValueError, match="vertex_size"):
+        MeshOptions(vertex_size=1e-4)  # needs strip_along
+    with pytest.raises(ValueError, match="vertex_size"):
+        MeshOptions(strip_along=4e-3, vertex_size=0.0)

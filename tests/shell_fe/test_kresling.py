@@ -8,6 +8,7 @@ import pathlib
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 pytest.importorskip("dolfinx_solver")
@@ -89,7 +90,8 @@ def test_deformed_shape_vtu_and_membrane_options(tmp_path):
 
     d = KreslingDesign.from_mm(8, 30, 30, 0.8)
     path = tmp_path / "bend.vtu"
-    kw = dict(h=12e-3, strip_width=3e-3, min_elements_across=1, strip_along=6e-3)
+    kw = dict(h=12e-3, strip_width=3e-3, min_elements_across=1, strip_along=6e-3,
+              vertex_size=None)  # the same mesh as MeshOptions below
     r = kresling_bend_fe(d, 1, vtk_path=path, return_displacement=True, **kw)
     m = meshio.read(path)
     u = m.point_data["displacement"]
@@ -109,3 +111,24 @@ def test_deformed_shape_vtu_and_membrane_options(tmp_path):
     assert r.energy_fraction_by_term["membrane"]["facet"] > 0.5
     with pytest.raises(ValueError, match="membrane"):
         kresling_bend_fe(d, 1, membrane="x", **kw)
+
+
+def test_slit_tip_grading_converges_not_log_divergent():
+    """Refining only at the ring vertices (the slit ends): the K_B saturate.
+
+    A force carried through a single node would give a log-divergent compliance, i.e. a
+    constant K_B decrement per factor of tip refinement.  Measured (cheap case, state 0,
+    h = 16 mm, strip_along = 8 mm, vertex_size 1 mm -> 62.5 um): the decrements shrink by
+    more than 3x per factor 4 (0.964 / 0.932 / 0.928 / 0.929), the last one is 0.1 %.
+    """
+    d = KreslingDesign.from_mm(4, 30, 30, 0.7)
+    kw = dict(strip_width=1e-3, min_elements_across=2)
+    tip = [kresling_bend_fe(d, 0, h=16e-3, strip_along=8e-3, vertex_size=vs, **kw).K_B_Nm_per_rad
+           for vs in (None, 1e-3, 0.25e-3, 0.0625e-3)]
+    steps = np.diff(tip)
+    assert steps[0] < -0.02 * tip[0]  # the ungraded mesh is too stiff by > 2 %
+    assert abs(steps[1]) < abs(steps[0]) / 3 and abs(steps[2]) < abs(steps[1]) / 3
+    assert abs(steps[2]) < 2e-3 * tip[-1]
+    # the default ("auto") grading is the finest of these
+    auto = kresling_bend_fe(d, 0, h=16e-3, strip_along=8e-3, **kw).K_B_Nm_per_rad
+    assert auto == pytest.approx(tip[-1], rel=1e-12)
