@@ -1,6 +1,7 @@
 """Shell-FE K_B of the four Table designs at both states against the bar-hinge tangent K_B.
 
-Three meshes per K_B (Richardson), the bar-consistent membrane (default) and, with
+Three meshes per K_B (Richardson over ``MESH_LEVELS``, graded to the ring vertices with
+``DEFAULT_VERTEX_SIZE``), the bar-consistent membrane (default) and, with
 ``--isotropic``, the former isotropic membrane; ``--quick`` uses the quick levels;
 ``--strip-width`` adds the strip-width study at fixed k_c; ``--energy`` prints the
 energy by category in both models.
