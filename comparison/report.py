@@ -392,7 +392,9 @@ def _section_stability(cfg: ReportConfig, cache: ResultCache, prog: _Progress) -
         "<h3>Designs near the limits</h3>", _html_table(res["extreme_designs"], cols)]
     sec.tables["stability_bar_hinge"] = res["ratio_scan"] + res["extreme_designs"]
     sec.data = {"bar_hinge": res}
-    if cfg.fe:
+    if cfg.fe and cfg.quick:
+        sec.html.append("<p>Shell FE stability cases: full report only.</p>")
+    if cfg.fe and not cfg.quick:
         fe_rows = cache.get({"what": "fe_stability", "quick": cfg.quick},
                             lambda: _fe_stability(cfg))
         prog.step("FE stability")
@@ -446,13 +448,19 @@ def _section_calibration(cfg: ReportConfig, cache: ResultCache, prog: _Progress)
         _html_table(rows)]
     sec.tables["calibration_bar_hinge"] = rows
     sec.data = {"bar_hinge": rows}
-    if cfg.fe:
+    if cfg.fe and cfg.quick:
+        sec.html.append("<p>Shell FE calibration: full report only.</p>")
+    if cfg.fe and not cfg.quick:
         fe_rows = cache.get({"what": "fe_calibration", "quick": cfg.quick},
                             lambda: _fe_calibration(cfg))
         prog.step("FE calibration")
         sec.html += ["<h3>Shell FE</h3>",
-                     "<p>Strip and facet properties derived from the same categories "
-                     "(<code>docs/shell_fe.md</code>), coarse mesh.</p>", _html_table(fe_rows)]
+                     "<p>The sections derive from the same categories (<code>docs/shell_fe.md"
+                     "</code>). With every category a multiple of k_c (<i>all</i>) the linear "
+                     "FE K_B is exactly proportional to k_c (every modulus scales with it), "
+                     "so only the <i>hinges</i> reading is computed: crease and polygon "
+                     "bending follow k_c, the membrane keeps the nominal bar rigidities. "
+                     "One mesh (the middle level).</p>", _html_table(fe_rows)]
         sec.tables["calibration_fe"] = fe_rows
         sec.data["shell_fe"] = fe_rows
     return sec
@@ -464,17 +472,18 @@ def _fe_calibration(cfg: ReportConfig) -> list[dict]:
     from .studies import KF_MEAN, KF_STD
 
     levels = cfg.fe_mesh_levels()
-    level = levels[0] if cfg.quick else levels[min(1, len(levels) - 1)]
-    designs = TABLE_DESIGNS[:1] if cfg.quick else TABLE_DESIGNS
+    level = levels[min(1, len(levels) - 1)]
+    base = KreslingStiffness()
     rows = []
-    for N, lam, L0 in designs:
+    for N, lam, L0 in TABLE_DESIGNS:
         d = KreslingDesign.from_mm(N, 30.0, L0, lam)
         for kf in (KF_MEAN - KF_STD, KF_MEAN, KF_MEAN + KF_STD):
-            stiff = KreslingStiffness(crease=kf)
+            stiff = KreslingStiffness(crease=kf, bar_factor=base.bar / kf,
+                                      mountain_bar_factor=base.mountain_bar / kf)
             w = cfg.fe_strip_width_mm
             k1 = _fe_entry(d, 1, level, w, stiffness=stiff)["K_B_Nm_per_rad"]
             k0 = _fe_entry(d, 0, level, w, stiffness=stiff)["K_B_Nm_per_rad"]
-            rows.append({"N": N, "lam": lam, "L0_mm": L0,
+            rows.append({"N": N, "lam": lam, "L0_mm": L0, "scaling": "hinges",
                          "strip_along_mm": _level_size(level) * 1e3, "kf_N_per_rad": kf,
                          "K_B1_Nm_per_rad": k1, "K_B0_Nm_per_rad": k0, "ratio": k1 / k0})
     return rows
@@ -497,17 +506,69 @@ def _section_pictures(cfg: ReportConfig, prog: _Progress, out: Path) -> Section:
 
 
 def _section_sweep(cfg: ReportConfig, cache: ResultCache, prog: _Progress,
-                   out: Path) -> Section | None:
-    try:
-        from .sweep import report_sweep
-    except ImportError:
-        return None
-    sec = Section("sweep", "6. Parametric study (bar-hinge)")
-    res = report_sweep(out / "figures", quick=cfg.quick, cache=cache)
+                   out: Path, cache_dir: Path | None) -> Section | None:
+    import base64
+
+    from .select import Constraints, explain, select_design, selection_payload
+    from .sweep import SweepConfig, fe_spot_checks, grid_points, run_sweep
+    from .sweep_figures import rank_correlation, sweep_figures
+
+    sec = Section("sweep", "6. Parametric study and design selection (bar-hinge)")
+    if cfg.quick:
+        grid = ([4, 8, 10], [0.7, 0.8, 0.9], [15.0, 37.5, 60.0])
+    else:
+        grid = ([4, 6, 8, 10], [0.7, 0.75, 0.8, 0.85, 0.9],
+                [15.0, 22.5, 30.0, 37.5, 45.0, 52.5, 60.0])
+    points = grid_points(*grid)
+    csv_path = None if cache_dir is None else cache_dir / (
+        f"sweep_{'quick' if cfg.quick else 'full'}.csv")
+    result = run_sweep(points, out=csv_path, config=SweepConfig(), workers=1, progress=False)
     prog.step("sweep")
-    sec.html += res["html"]
-    sec.data = res["data"]
-    sec.tables["sweep"] = res["rows"]
+    rows = result.rows
+    ok = [r for r in rows if r["status"] == "ok"]
+    paths = sweep_figures(rows, out / "figures")
+    selection = select_design(rows, Constraints())
+    payload = selection_payload(selection)
+    corr = {
+        "spearman_ratio_vs_F_snap": rank_correlation(
+            [r["stiffness_ratio"] for r in ok], [r["F_snap_N"] for r in ok]),
+        "spearman_ratio_vs_facet_angle_ratio": rank_correlation(
+            [r["stiffness_ratio"] for r in ok], [r["facet_angle_ratio"] for r in ok]),
+    }
+    sec.html += [
+        f"<p>Grid: N in {grid[0]}, lam in {grid[1]}, L0 in {grid[2]} mm, R = 30 mm "
+        f"({len(points)} designs, {result.errors} errors). The full grid of the paper runs with "
+        "<code>kresling sweep</code> (<code>docs/sweep.md</code>). Spearman rank correlation: "
+        f"stiffness ratio against snap-through force {corr['spearman_ratio_vs_F_snap']:.3f}, "
+        "against the facet angle ratio "
+        f"{corr['spearman_ratio_vs_facet_angle_ratio']:.3f}.</p>"]
+    for p in paths:
+        uri = "data:image/png;base64," + base64.b64encode(Path(p).read_bytes()).decode()
+        sec.html.append(f'<img src="{uri}" alt="{html.escape(Path(p).stem)}">')
+    sec.html += ["<h3>Selection (largest stiffness ratio, no constraint)</h3>",
+                 f"<pre>{html.escape(explain(selection))}</pre>"]
+    spot = []
+    if cfg.fe and not cfg.quick:
+        levels = cfg.fe_mesh_levels()
+        level = levels[min(1, len(levels) - 1)]
+
+        def fe_K_B(design, state, level=level):
+            key = {"what": "fe_spot", "design": [design.N, design.lam, design.L0],
+                   "state": state, "level": level, "w_mm": cfg.fe_strip_width_mm}
+            return cache.get(key, lambda: _fe_entry(design, state, level,
+                                                    cfg.fe_strip_width_mm))["K_B_Nm_per_rad"]
+
+        spot = fe_spot_checks(rows, fe_K_B)
+        prog.step("FE spot checks")
+        sec.html += ["<h3>Shell FE spot checks (corners and centre of the grid)</h3>",
+                     f"<p>One FE mesh (along-strip size {_level_size(level) * 1e3:g} mm); "
+                     "bar-hinge values are the moment-angle slopes.</p>", _html_table(spot)]
+    sec.data = {"grid": {"N": grid[0], "lam": grid[1], "L0_mm": grid[2]},
+                "selection": payload, "correlations": corr, "fe_spot_checks": spot,
+                "errors": result.errors}
+    sec.tables["sweep"] = rows
+    if spot:
+        sec.tables["sweep_fe_spot_checks"] = spot
     return sec
 
 
@@ -619,27 +680,33 @@ def build_report(out_dir: str | Path, config: ReportConfig | None = None, *,
             (tmp / "vtk").mkdir(parents=True)
             results: dict = {}
             sections = []
-            table = _section_table(cfg, cache, prog, fig_dir, results)
-            sections.append(table)
-            sections.append(_section_accuracy(cfg, cache, prog, fig_dir, table))
-            sections.append(_section_stability(cfg, cache, prog))
-            sections.append(_section_calibration(cfg, cache, prog))
+            timings: dict[str, float] = {}
+
+            def timed(name, fn, *args):
+                t = time.perf_counter()
+                sec = fn(*args)
+                timings[name] = time.perf_counter() - t
+                if sec is not None:
+                    sections.append(sec)
+                return sec
+
+            table = timed("table", _section_table, cfg, cache, prog, fig_dir, results)
+            timed("accuracy", _section_accuracy, cfg, cache, prog, fig_dir, table)
+            timed("stability", _section_stability, cfg, cache, prog)
+            timed("calibration", _section_calibration, cfg, cache, prog)
             if cfg.pictures:
-                sections.append(_section_pictures(cfg, prog, tmp))
+                timed("pictures", _section_pictures, cfg, prog, tmp)
             if cfg.sweep:
-                s = _section_sweep(cfg, cache, prog, tmp)
-                if s is not None:
-                    sections.append(s)
+                timed("sweep", _section_sweep, cfg, cache, prog, tmp,
+                      None if cache_dir in (None, False) else Path(cache_dir))
             if cfg.arm:
-                s = _section_arm(cfg, prog, tmp)
-                if s is not None:
-                    sections.append(s)
+                timed("arm", _section_arm, cfg, prog, tmp)
             runtime = time.perf_counter() - t0
             meta = {"runtime_s": runtime, "quick": cfg.quick, "shell_fe": bool(cfg.fe),
                     "fe_mesh_levels": cfg.fe_mesh_levels() if cfg.fe else None,
                     "fe_strip_width_mm": cfg.fe_strip_width_mm,
                     "python": platform.python_version(), "cache_hits": cache.hits,
-                    "cache_misses": cache.misses,
+                    "cache_misses": cache.misses, "section_times_s": timings,
                     "units": "lengths mm, K_B N m/rad, forces N, times s (keys say so)"}
             doc = {"meta": meta, "sections": {s.key: s.data for s in sections},
                    "models": results}
