@@ -39,7 +39,12 @@ class SnapResult:
     F_snap : float
         Compressive force at the first limit point of the path [N] (the path may
         rise again near state (0), where the creases, stress-free at state (1),
-        push back and the bars start to be compressed).
+        push back and the bars start to be compressed).  A path without a limit
+        point has no snap-through; ``F_snap`` is then its largest force, at the
+        end of the stroke (``has_limit_point`` tells the two apart).
+    u, force
+        The curve ends exactly at the requested shortening (the last point is
+        interpolated linearly on the last step; ``path`` keeps the raw states).
     u_snap : float
         Shortening at the peak [m].
     stroke : float
@@ -134,6 +139,11 @@ def axial_snap_through(
                       max_steps=max_steps, rtol=rtol)
     u = np.array([shortening(x) for x in path.displacements])
     force = path.load_factor.copy()
+    if u[-1] > target and u[-2] < target:
+        # the last step overshoots the stroke: end the curve at the stroke itself
+        t = (target - u[-2]) / (u[-1] - u[-2])
+        force[-1] = force[-2] + t * (force[-1] - force[-2])
+        u[-1] = target
     i_peak = _first_peak(force)
     F_snap, u_snap = _refine_peak(u, force, i_peak)
     return SnapResult(
