@@ -139,6 +139,17 @@ def _fe_entry(design: KreslingDesign, state: int, level: dict, w_mm: float,
             "runtime_s": r.runtime_s, "energy_fraction": r.energy_fraction}
 
 
+def _fe_cached(cache: ResultCache, design: KreslingDesign, state: int, level: dict,
+               w_mm: float, **kwargs) -> dict:
+    """One FE bend through the cache (one key format for every section, so that a run
+    shared by two sections is computed once)."""
+    key = {"what": "fe_bend", "design": [design.N, design.lam, round(design.L0 * 1e3, 9),
+                                         round(design.R * 1e3, 9)],
+           "state": state, "level": level, "w_mm": w_mm,
+           "kwargs": sorted((k, repr(v)) for k, v in kwargs.items())}
+    return cache.get(key, lambda: _fe_entry(design, state, level, w_mm, **kwargs))
+
+
 def _richardson(values, sizes) -> dict:
     from shell_fe.kresling_bend import richardson
 
@@ -181,11 +192,8 @@ def _section_table(cfg: ReportConfig, cache: ResultCache, prog: _Progress, fig_d
             for state in (1, 0):
                 runs = []
                 for level in levels:
-                    runs.append(cache.get(
-                        {"what": "fe_bend", "design": key, "state": state, "level": level,
-                         "w_mm": cfg.fe_strip_width_mm},
-                        lambda st=state, lv=level, d=scene.design: _fe_entry(
-                            d, st, lv, cfg.fe_strip_width_mm)))
+                    runs.append(_fe_cached(cache, scene.design, state, level,
+                                           cfg.fe_strip_width_mm))
                     prog.step(f"FE {key} ({state})")
                 entry = {"runs": runs, "K_B_Nm_per_rad": runs[-1]["K_B_Nm_per_rad"],
                          "K_B_finest_Nm_per_rad": runs[-1]["K_B_Nm_per_rad"]}
@@ -395,8 +403,7 @@ def _section_stability(cfg: ReportConfig, cache: ResultCache, prog: _Progress) -
     if cfg.fe and cfg.quick:
         sec.html.append("<p>Shell FE stability cases: full report only.</p>")
     if cfg.fe and not cfg.quick:
-        fe_rows = cache.get({"what": "fe_stability", "quick": cfg.quick},
-                            lambda: _fe_stability(cfg))
+        fe_rows = _fe_stability(cfg, cache)
         prog.step("FE stability")
         sec.html += ["<h3>Shell FE: thin strips and stiffness contrast</h3>",
                      "<p>(8, 0.8, 15) at state (0). Strip width at fixed crease stiffness per "
@@ -408,10 +415,10 @@ def _section_stability(cfg: ReportConfig, cache: ResultCache, prog: _Progress) -
     return sec
 
 
-def _fe_stability(cfg: ReportConfig) -> list[dict]:
+def _fe_stability(cfg: ReportConfig, cache: ResultCache) -> list[dict]:
     d = KreslingDesign.from_mm(8, 30.0, 15.0, 0.8)
     levels = cfg.fe_mesh_levels()
-    level = levels[0] if cfg.quick else levels[min(1, len(levels) - 1)]
+    level = levels[0]  # the coarsest mesh: these studies compare relative changes
     cases = [("strip width", {"w_mm": w}) for w in ((0.5, 1.0) if cfg.quick
                                                     else (0.25, 0.5, 1.0, 2.0))]
     cases += [("facet/crease bending contrast", {"w_mm": 1.0, "facet_bending_factor": c})
@@ -422,7 +429,7 @@ def _fe_stability(cfg: ReportConfig) -> list[dict]:
         row = {"case": label, "state": 0, "strip_along_mm": _level_size(level) * 1e3,
                "strip_width_mm": w, **kw}
         try:
-            e = _fe_entry(d, 0, level, w, **kw)
+            e = _fe_cached(cache, d, 0, level, w, **kw)
             ok = math.isfinite(e["K_B_Nm_per_rad"]) and e["K_B_Nm_per_rad"] > 0
             row |= {"status": "converged" if ok else "non-finite",
                     "K_B_Nm_per_rad": e["K_B_Nm_per_rad"], "n_dofs": e["n_dofs"],
@@ -451,8 +458,7 @@ def _section_calibration(cfg: ReportConfig, cache: ResultCache, prog: _Progress)
     if cfg.fe and cfg.quick:
         sec.html.append("<p>Shell FE calibration: full report only.</p>")
     if cfg.fe and not cfg.quick:
-        fe_rows = cache.get({"what": "fe_calibration", "quick": cfg.quick},
-                            lambda: _fe_calibration(cfg))
+        fe_rows = _fe_calibration(cfg, cache)
         prog.step("FE calibration")
         sec.html += ["<h3>Shell FE</h3>",
                      "<p>The sections derive from the same categories (<code>docs/shell_fe.md"
@@ -460,19 +466,19 @@ def _section_calibration(cfg: ReportConfig, cache: ResultCache, prog: _Progress)
                      "FE K_B is exactly proportional to k_c (every modulus scales with it), "
                      "so only the <i>hinges</i> reading is computed: crease and polygon "
                      "bending follow k_c, the membrane keeps the nominal bar rigidities. "
-                     "One mesh (the middle level).</p>", _html_table(fe_rows)]
+                     "One mesh (the coarsest of the sequence).</p>", _html_table(fe_rows)]
         sec.tables["calibration_fe"] = fe_rows
         sec.data["shell_fe"] = fe_rows
     return sec
 
 
-def _fe_calibration(cfg: ReportConfig) -> list[dict]:
+def _fe_calibration(cfg: ReportConfig, cache: ResultCache) -> list[dict]:
     from bar_hinge.kresling import KreslingStiffness
 
     from .studies import KF_MEAN, KF_STD
 
     levels = cfg.fe_mesh_levels()
-    level = levels[min(1, len(levels) - 1)]
+    level = levels[0]  # the coarsest mesh: the study compares relative changes
     base = KreslingStiffness()
     rows = []
     for N, lam, L0 in TABLE_DESIGNS:
@@ -481,8 +487,9 @@ def _fe_calibration(cfg: ReportConfig) -> list[dict]:
             stiff = KreslingStiffness(crease=kf, bar_factor=base.bar / kf,
                                       mountain_bar_factor=base.mountain_bar / kf)
             w = cfg.fe_strip_width_mm
-            k1 = _fe_entry(d, 1, level, w, stiffness=stiff)["K_B_Nm_per_rad"]
-            k0 = _fe_entry(d, 0, level, w, stiffness=stiff)["K_B_Nm_per_rad"]
+            kw = {} if kf == KF_MEAN else {"stiffness": stiff}
+            k1 = _fe_cached(cache, d, 1, level, w, **kw)["K_B_Nm_per_rad"]
+            k0 = _fe_cached(cache, d, 0, level, w, **kw)["K_B_Nm_per_rad"]
             rows.append({"N": N, "lam": lam, "L0_mm": L0, "scaling": "hinges",
                          "strip_along_mm": _level_size(level) * 1e3, "kf_N_per_rad": kf,
                          "K_B1_Nm_per_rad": k1, "K_B0_Nm_per_rad": k0, "ratio": k1 / k0})
@@ -550,13 +557,11 @@ def _section_sweep(cfg: ReportConfig, cache: ResultCache, prog: _Progress,
     spot = []
     if cfg.fe and not cfg.quick:
         levels = cfg.fe_mesh_levels()
-        level = levels[min(1, len(levels) - 1)]
+        level = levels[0]  # the coarsest mesh of the sequence
 
         def fe_K_B(design, state, level=level):
-            key = {"what": "fe_spot", "design": [design.N, design.lam, design.L0],
-                   "state": state, "level": level, "w_mm": cfg.fe_strip_width_mm}
-            return cache.get(key, lambda: _fe_entry(design, state, level,
-                                                    cfg.fe_strip_width_mm))["K_B_Nm_per_rad"]
+            return _fe_cached(cache, design, state, level,
+                              cfg.fe_strip_width_mm)["K_B_Nm_per_rad"]
 
         spot = fe_spot_checks(rows, fe_K_B)
         prog.step("FE spot checks")
