@@ -39,7 +39,8 @@ def render_module_pictures(design: KreslingDesign, fig_dir: Path, vtk_dir: Path,
     """Undeformed and deformed (5 mm bend) two-module assemblies at both states.
 
     Writes the PNGs to ``fig_dir`` and the bar-hinge (reference and deformed) and FE
-    meshes to ``vtk_dir``.  Returns ``[{"title", "path", "data_uri"}, ...]``.
+    (mesh with regions, displacement of the linear solution for y = 1 mm as point data)
+    shapes to ``vtk_dir``.  Returns ``[{"title", "path", "data_uri"}, ...]``.
     """
     import pyvista as pv
     import vtk
@@ -48,6 +49,7 @@ def render_module_pictures(design: KreslingDesign, fig_dir: Path, vtk_dir: Path,
 
     vtk.vtkObject.GlobalWarningDisplayOff()  # "bad X server connection" on headless machines
     pv.OFF_SCREEN = True
+    vtk_dir.mkdir(parents=True, exist_ok=True)
     pics = []
     for state in (1, 0):
         r = three_point_bend(design, state)
@@ -68,20 +70,25 @@ def render_module_pictures(design: KreslingDesign, fig_dir: Path, vtk_dir: Path,
                           f"bar-hinge, state ({state}): reference (grey) and deformed at "
                           f"y = 5 mm (true scale)"))
     if fe:
-        from meshes.export import write_mesh
-        from meshes.surface import MeshOptions, mesh_modules
+        from shell_fe.kresling_bend import MESH_LEVELS, kresling_bend_fe
 
-        h = 6e-3 if quick else 3e-3
+        h, along, n_half = MESH_LEVELS["quick" if quick else "full"][0]
         for state in (1, 0):
-            m = mesh_modules(design, [state, state], MeshOptions(strip_width=1e-3, h=h))
-            write_mesh(m, vtk_dir / f"fe_mesh_state{state}.vtu")
+            path = vtk_dir / f"fe_bend_state{state}_deformed.vtu"
+            r = kresling_bend_fe(design, state, h=h * 1e-3, strip_width=1e-3,
+                                 strip_along=along * 1e-3, min_elements_across=2 * n_half,
+                                 vtk_path=path)
+            grid = pv.read(path)
+            grid.points *= 1e3  # mm
+            # the linear FE solution is for y = 1 mm: scale to the 5 mm of the bend
+            grid.point_data["u_5mm"] = 5.0 * 1e3 * np.asarray(grid.point_data["displacement"])
+            warped = grid.warp_by_vector("u_5mm", factor=1.0)
+            warped.point_data["|u| [mm]"] = np.linalg.norm(grid.point_data["u_5mm"], axis=1)
             p = _plotter(pv)
-            surf = _surface(pv, m.points, m.triangles)
-            surf.cell_data["region"] = np.asarray(m.region)
-            p.add_mesh(surf, scalars="region", cmap="tab10", show_edges=True,
-                       edge_color="#555555", line_width=0.3,
-                       scalar_bar_args={"title": "region", "color": "black"})
-            pics.append(_shot(p, fig_dir / f"fe_mesh_state{state}.png",
-                              f"shell FE mesh, state ({state}), h = {h * 1e3:g} mm, "
-                              "crease strips w = 1 mm"))
+            p.add_mesh(grid, style="wireframe", color="gray", opacity=0.15)
+            p.add_mesh(warped, scalars="|u| [mm]", cmap="viridis",
+                       scalar_bar_args={"title": "|u| [mm]", "color": "black"})
+            pics.append(_shot(p, fig_dir / f"fe_state{state}.png",
+                              f"shell FE (linear), state ({state}): deformed at y = 5 mm, "
+                              f"{r.n_triangles} triangles, K_B = {r.K_B_Nm_per_rad:.3g} N m/rad"))
     return pics
