@@ -323,6 +323,83 @@ def _section_table(cfg: ReportConfig, cache: ResultCache, prog: _Progress, fig_d
     return sec
 
 
+_CAUSES = {
+    ("bh", "exp", "K_B0"): (
+        "the bar-hinge state (0) is soft: its mountain slits carry no rotational stiffness, as "
+        "the paper's text states (giving them k_c reproduces the paper's own bar-hinge column, "
+        "docs/bend.md); the specimens were also compressed to L_(0) before testing, which "
+        "prestresses them (paper Section 3.2)"),
+    ("bh", "exp", "K_B1"): (
+        "state (1) is dominated by the stretching of the mountain-crease bars, whose rigidity "
+        "(1e3 k_c) is a modelling choice of the paper, not a measured value"),
+    ("bh", "exp", "ratio"): (
+        "the ratio inherits the state (0) error: K_B(0) is the smaller number and the model "
+        "under-predicts it most for the flattest designs (L0 = 15 mm)"),
+    ("fe", "exp", "K_B0"): (
+        "the shell FE is softer than the bar-hinge model (see below) and inherits its "
+        "parameters, so it sits further below the experiment"),
+    ("fe", "exp", "K_B1"): (
+        "the shell FE is softer than the bar-hinge model (see below) and inherits its "
+        "parameters, so it sits further below the experiment"),
+    ("fe", "exp", "ratio"): (
+        "the FE ratio follows the bar-hinge ratio; its state (0) is the softest"),
+    ("bh", "fe", "K_B0"): (
+        "a bar-hinge facet is a constant-strain triangle, which bounds from above the "
+        "continuum facet of the same membrane tensor in the FE; the bar-hinge crease is a "
+        "line hinge, the FE crease a strip of finite width"),
+    ("bh", "fe", "K_B1"): (
+        "a bar-hinge facet is a constant-strain triangle, which bounds from above the "
+        "continuum facet of the same membrane tensor in the FE (state (1) is membrane "
+        "dominated in both models)"),
+    ("bh", "fe", "ratio"): (
+        "the two models are soft by nearly the same factor at both states, so their ratios "
+        "differ less than their K_B"),
+}
+
+
+def _discrepancies(rows: list[dict], n: int = 3) -> list[dict]:
+    """The largest relative differences of the Table, with their likely causes."""
+    found = []
+    pairs = (("bh", "exp"), ("fe", "exp"), ("bh", "fe"))
+    for r in rows:
+        for a, b in pairs:
+            for q in ("K_B1", "K_B0", "ratio"):
+                value = r.get(f"{a}_vs_{b}_{q}")
+                if value is None:
+                    continue
+                found.append({"design": r["design"], "comparison": f"{a} vs {b}",
+                              "quantity": q, "rel_difference": value,
+                              "likely_cause": _CAUSES[(a, b, q)]})
+    found.sort(key=lambda x: -abs(x["rel_difference"]))
+    out, seen = [], set()
+    for f in found:  # one entry per kind of comparison and quantity
+        kind = (f["comparison"], f["quantity"])
+        if kind in seen:
+            continue
+        seen.add(kind)
+        out.append(f)
+        if len(out) == n:
+            break
+    return out
+
+
+def _section_summary(table: Section, cfg: ReportConfig) -> Section:
+    sec = Section("summary", "Summary: the largest discrepancies")
+    names = {"bh": "bar-hinge", "fe": "shell FE", "exp": "experiment"}
+    items = _discrepancies(table.data["rows"])
+    lis = []
+    for d in items:
+        a, b = d["comparison"].split(" vs ")
+        lis.append(f"<li><b>{names[a]} against {names[b]}, {d['quantity']}, {d['design']}: "
+                   f"{100 * d['rel_difference']:+.1f}%</b>. Likely cause: "
+                   f"{html.escape(d['likely_cause'])}.</li>")
+    sec.html += ["<p>The largest relative difference of each kind of comparison in the Table "
+                 "below, largest first (one per comparison and quantity).</p>",
+                 f"<ol>{''.join(lis)}</ol>"]
+    sec.data = {"discrepancies": items}
+    return sec
+
+
 def _fmt_abs_pct(x):
     return "&ndash;" if x is None or (isinstance(x, float) and math.isnan(x)) else \
         f"{100 * abs(x):.2f}%"
@@ -696,6 +773,7 @@ def build_report(out_dir: str | Path, config: ReportConfig | None = None, *,
                 return sec
 
             table = timed("table", _section_table, cfg, cache, prog, fig_dir, results)
+            sections.insert(0, _section_summary(table, cfg))
             timed("accuracy", _section_accuracy, cfg, cache, prog, fig_dir, table)
             timed("stability", _section_stability, cfg, cache, prog)
             timed("calibration", _section_calibration, cfg, cache, prog)

@@ -92,3 +92,17 @@ def test_interrupted_report_resumes_from_cache(tmp_path, monkeypatch):
     assert n_cached >= 12  # the Table and the accuracy study were kept
     doc = build_report(tmp_path / "r", cfg, progress=False, cache_dir=cache)
     assert doc["meta"]["cache_hits"] >= n_cached
+
+
+def test_quick_report_with_shell_fe(tmp_path):
+    doc = build_report(tmp_path / "r", ReportConfig(quick=True, fe=True, sweep=False, arm=False),
+                       progress=False, cache_dir=None)
+    rows = doc["sections"]["table"]["rows"]
+    assert len(rows) == 4
+    for r in rows:
+        assert r["fe_K_B1_Nm_per_rad"] > r["fe_K_B0_Nm_per_rad"] > 0, r["design"]
+        assert r["bh_vs_fe_K_B1"] is not None
+    summary = doc["sections"]["summary"]["discrepancies"]
+    assert len(summary) == 3 and all(d["likely_cause"] for d in summary)
+    assert abs(summary[0]["rel_difference"]) >= abs(summary[-1]["rel_difference"])
+    assert list((tmp_path / "r" / "vtk").glob("fe_bend_state*_deformed.vtu"))
