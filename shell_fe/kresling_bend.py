@@ -257,7 +257,7 @@ def vertex_values(u, n_vertices: int) -> np.ndarray | None:
     msh = V.mesh
     comm = msh.comm
     n_local = msh.topology.index_map(2).size_local
-    gdofs = np.asarray(msh.geometry.dofmap)[:n_local]            # (cells, 3) P1 geometry
+    gdofs = np.asarray(msh.geometry.dofmaps[0])[:n_local]            # (cells, 3) P1 geometry
     # vertex dofs of a Lagrange element are its first 3 dofs, in reference vertex order
     udofs = np.asarray(V.dofmap.list)[:n_local, :3]
     bs = V.dofmap.index_map_bs
