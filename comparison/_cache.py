@@ -46,18 +46,16 @@ class ResultCache:
                 path.unlink(missing_ok=True)
         value = compute()
         self.misses += 1
-        atomic_write_text(path, json.dumps({"key": key, "value": value}, default=_jsonable))
+        atomic_write_text(path, json.dumps({"key": key, "value": value}, default=json_default))
         return value
 
 
-def _jsonable(x):
-    try:
-        import numpy as np
+def json_default(x):
+    """``json.dumps(default=...)`` for numpy scalars and arrays."""
+    import numpy as np
 
-        if isinstance(x, np.generic):
-            return x.item()
-        if isinstance(x, np.ndarray):
-            return x.tolist()
-    except ImportError:  # pragma: no cover
-        pass
+    if isinstance(x, np.generic):
+        return x.item()
+    if isinstance(x, np.ndarray):
+        return x.tolist()
     raise TypeError(f"not JSON serializable: {type(x)}")

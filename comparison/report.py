@@ -25,7 +25,7 @@ from typing import Any
 
 from bar_hinge.design import PAPER_TABLE, TABLE_DESIGNS, KreslingDesign
 
-from ._cache import ResultCache
+from ._cache import ResultCache, json_default
 from ._io import atomic_directory
 from .scene import Scene, default_scenes, public, run_bar_hinge_case
 
@@ -793,7 +793,7 @@ def build_report(out_dir: str | Path, config: ReportConfig | None = None, *,
                     "units": "lengths mm, K_B N m/rad, forces N, times s (keys say so)"}
             doc = {"meta": meta, "sections": {s.key: s.data for s in sections},
                    "models": results}
-            (tmp / "results.json").write_text(json.dumps(doc, indent=1, default=_json_default))
+            (tmp / "results.json").write_text(json.dumps(doc, indent=1, default=json_default))
             for s in sections:
                 for name, rows in s.tables.items():
                     if rows:
@@ -815,16 +815,3 @@ def build_report(out_dir: str | Path, config: ReportConfig | None = None, *,
     finally:
         prog.close()
     return doc
-
-
-def _json_default(x):
-    try:
-        import numpy as np
-
-        if isinstance(x, np.generic):
-            return x.item()
-        if isinstance(x, np.ndarray):
-            return x.tolist()
-    except ImportError:  # pragma: no cover
-        pass
-    return str(x)
