@@ -754,8 +754,13 @@ def build_report(out_dir: str | Path, config: ReportConfig | None = None, *,
             "quick" if cfg.quick else "full")
     cache = ResultCache(cache_dir or None)
     t0 = time.perf_counter()
-    n_fe = (len(TABLE_DESIGNS) * 2 * len(cfg.fe_mesh_levels()) + 2) if cfg.fe else 0
-    prog = _Progress(total=len(TABLE_DESIGNS) * 3 + 2 + 1 + 1 + 1 + 2 + n_fe, enabled=progress)
+    n_fe = 0
+    if cfg.fe:
+        n_fe = len(TABLE_DESIGNS) * 2 * len(cfg.fe_mesh_levels())
+        if not cfg.quick:
+            n_fe += 3  # FE stability, FE calibration, FE spot checks
+    n_items = len(TABLE_DESIGNS) * 3 + 2 + 1 + 1 + int(cfg.pictures) + int(cfg.sweep) + int(cfg.arm)
+    prog = _Progress(total=n_items + n_fe, enabled=progress)
     try:
         with atomic_directory(out_dir) as tmp:
             fig_dir = tmp / "figures"
