@@ -44,7 +44,12 @@ import numpy as np
 
 from .design import KreslingDesign
 from .kresling import KreslingAssembly, KreslingStiffness, build_assembly
-from .solvers import BoundaryConditions, PathResult, solve_displacement_control
+from .solvers import (
+    BoundaryConditions,
+    ConvergenceError,
+    PathResult,
+    solve_displacement_control,
+)
 
 __all__ = ["BendResult", "bend_boundary_conditions", "moment_angle_slope", "three_point_bend"]
 
@@ -92,11 +97,23 @@ class BendResult:
     runtime: float
     path: PathResult
     assembly: KreslingAssembly
+    axial: str = "free"
+    support: str = "axis"
 
     @property
     def K_B(self) -> float:
         """The reported K_B [N m/rad]: the slope of the moment-angle curve (``K_B_fit``)."""
         return self.K_B_fit
+
+    def is_stable(self) -> bool:
+        """Whether every converged state of the path is a stable equilibrium.
+
+        Checks that the tangent stiffness on the free DOFs is positive definite at each
+        state (a Cholesky factorization succeeds).  Computed on demand (one assembly and
+        one factorization per state).
+        """
+        bc, _ = bend_boundary_conditions(self.assembly, 1.0, self.axial, self.support)
+        return _first_unstable_state(self.assembly, bc, self.path) is None
 
 
 def bend_boundary_conditions(
@@ -143,6 +160,8 @@ def three_point_bend(
     axial: Axial = "free",
     support: Support = "axis",
     rtol: float = 1e-9,
+    check_stability: bool = True,
+    max_refinements: int = 2,
 ) -> BendResult:
     """Three-point bend of ``n_modules`` modules at one state.
 
@@ -164,6 +183,11 @@ def three_point_bend(
         Whether the roller end may slide along the axis (see the module docstring).
     support : {"axis", "ring"}
         Pins at the end polygon centres (default) or the whole end rings held in ``y``.
+    check_stability : bool
+        Check that every converged state is a stable equilibrium (positive definite
+        tangent on the free DOFs).  A path through an unstable state has jumped
+        between equilibrium branches: it is recomputed with twice the steps, up to
+        ``max_refinements`` times, and then :class:`ConvergenceError` is raised.
     """
     if n_modules < 2 or n_modules % 2:
         raise ValueError(f"n_modules must be an even number >= 2, got {n_modules}")
@@ -176,7 +200,22 @@ def three_point_bend(
     t0 = time.perf_counter()
     assembly = build_assembly(design, [state] * n_modules, stiffness)
     bc, pushed = bend_boundary_conditions(assembly, y_max, axial, support)
-    path = solve_displacement_control(assembly.structure, bc, n_steps, rtol=rtol)
+    steps = n_steps
+    for attempt in range(max_refinements + 1):
+        path = solve_displacement_control(assembly.structure, bc, steps, rtol=rtol)
+        unstable = _first_unstable_state(assembly, bc, path) if check_stability else None
+        if unstable is None:
+            break
+        if attempt == max_refinements:
+            raise ConvergenceError(
+                f"the bend path has an unstable equilibrium at y = "
+                f"{path.load_factor[unstable] * y_max * 1e3:.3g} mm (tangent not positive "
+                f"definite) with {steps} steps and after {max_refinements} refinements: the "
+                "structure would snap; K_B is not defined", step=int(unstable),
+                iteration=int(path.iterations[unstable]),
+                residual=float(path.residuals[unstable]),
+                load_factor=float(path.load_factor[unstable]))
+        steps *= 2
     y = path.load_factor * y_max
     force = -path.reactions[:, pushed].sum(axis=1)
     moment = force * L
@@ -188,8 +227,24 @@ def three_point_bend(
         state=int(state), y=y, force=force, moment=moment, angle=angle, module_length=L,
         K_B_tangent=K_tan, K_B_secant=K_sec, K_B_fit=K_fit,
         iterations=path.total_iterations, runtime=time.perf_counter() - t0, path=path,
-        assembly=assembly,
+        assembly=assembly, axial=axial, support=support,
     )
+
+
+def _first_unstable_state(assembly: KreslingAssembly, bc: BoundaryConditions,
+                          path: PathResult) -> int | None:
+    """Index of the first converged state whose free tangent is not positive definite."""
+    import scipy.linalg as sla
+
+    structure = assembly.structure
+    free = bc.free(structure.n_dofs)
+    for i, u in enumerate(path.displacements[1:], start=1):
+        _, K = structure.force_and_stiffness(u)
+        try:
+            sla.cho_factor(K.toarray()[np.ix_(free, free)], check_finite=False)
+        except np.linalg.LinAlgError:
+            return i
+    return None
 
 
 def moment_angle_slope(angle: np.ndarray, moment: np.ndarray) -> float:

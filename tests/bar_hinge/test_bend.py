@@ -59,12 +59,40 @@ def test_axis_supports_give_close_to_linear_curves(table_default):
 
 def test_ring_supports_stiffen_state_0():
     """Holding every end-polygon node at its height restrains finite rotation (docs/bend.md)."""
-    d = _design((8, 0.8, 15.0))
+    d = _design((8, 0.8, 30.0))
     axis = three_point_bend(d, 0, support="axis")
     ring = three_point_bend(d, 0, support="ring")
     assert ring.K_B_tangent == pytest.approx(axis.K_B_tangent, rel=1e-3)
-    assert ring.K_B_secant > 4.0 * ring.K_B_tangent
+    assert ring.K_B_secant > 3.0 * ring.K_B_tangent
     assert axis.K_B_secant < 1.25 * axis.K_B_tangent
+    assert ring.is_stable() and axis.is_stable()
+
+
+def test_unstable_path_is_an_error_not_a_number():
+    """With ring supports the (8, 0.8, 15) module at state (0) loses stability near 3.75 mm
+    (docs/bend.md); the bend refuses to return a K_B for that path."""
+    from bar_hinge.solvers import ConvergenceError
+
+    d = _design((8, 0.8, 15.0))
+    with pytest.raises(ConvergenceError, match="unstable equilibrium") as info:
+        three_point_bend(d, 0, support="ring")
+    assert info.value.step >= 1
+    unchecked = three_point_bend(d, 0, support="ring", check_stability=False, n_steps=10)
+    assert not unchecked.is_stable()
+
+
+def test_branch_jump_is_caught_by_refinement():
+    """Near-inextensible facets (bar/crease = 1e9): 4 steps jump through an unstable state
+    (K_B 0.271); the automatic refinement to 8 steps stays on stable states (0.2247). This
+    case has more than one stable branch (16 steps follow another one, 0.2385: docs/bend.md),
+    unlike the paper's stiffness, where 4 to 40 steps agree to 1e-5."""
+    d = _design((8, 0.8, 15.0))
+    stiff = KreslingStiffness(bar_factor=1e9, mountain_bar_factor=1e3)
+    r = three_point_bend(d, 0, stiffness=stiff)
+    assert r.path.n_steps == 8 and r.is_stable()
+    assert r.K_B == pytest.approx(0.2247, rel=1e-3)
+    jumped = three_point_bend(d, 0, stiffness=stiff, check_stability=False)
+    assert not jumped.is_stable() and jumped.K_B > 1.1 * r.K_B
 
 
 # Regression values of the default model (measured, docs/bend.md), K_B [N m/rad].
