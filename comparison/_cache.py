@@ -2,8 +2,8 @@
 
 A long run that is interrupted keeps every finished item; the next run with the same
 inputs picks them up instead of computing them again.  Keys are JSON-serializable
-dicts; the package version is part of every key so that results of other code are
-never reused.
+dicts; a hash of the source code of the model packages is part of every key, so that
+results of other code are never reused.
 """
 
 from __future__ import annotations
@@ -16,7 +16,21 @@ from typing import Any
 
 from ._io import atomic_write_text
 
-CACHE_VERSION = "2"
+CACHE_VERSION = "3"
+
+
+def _code_hash() -> str:
+    """Hash of the Python sources of the packages whose code produces the cached values."""
+    root = Path(__file__).resolve().parent.parent
+    h = hashlib.sha256()
+    for package in ("bar_hinge", "meshes", "shell_fe", "comparison"):
+        for path in sorted((root / package).rglob("*.py")):
+            h.update(path.relative_to(root).as_posix().encode())
+            h.update(path.read_bytes())
+    return h.hexdigest()[:16]
+
+
+CODE_HASH = _code_hash()
 
 
 class ResultCache:
@@ -28,7 +42,8 @@ class ResultCache:
         self.misses = 0
 
     def _path(self, key: dict) -> Path:
-        blob = json.dumps({"v": CACHE_VERSION, **key}, sort_keys=True, default=str)
+        blob = json.dumps({"v": CACHE_VERSION, "code": CODE_HASH, **key}, sort_keys=True,
+                          default=str)
         digest = hashlib.sha256(blob.encode()).hexdigest()[:24]
         return self.directory / f"{digest}.json"
 

@@ -465,14 +465,19 @@ def _section_stability(cfg: ReportConfig, cache: ResultCache, prog: _Progress) -
                     lambda: stability_study(quick=cfg.quick))
     prog.step("bar-hinge stability")
     cols = ("case", "state", "N", "lam", "L0_mm", "status", "K_B_Nm_per_rad",
+            "K_B_8_steps_Nm_per_rad", "step_dependence", "stable_path",
             "K_B_change_from_previous", "iterations", "max_residual_N", "condition", "error")
     sec.html += [
         "<p>Bar-hinge, three-point bend. Ratio scan: rigidity of the ordinary bars over the "
         "crease stiffness from 1e3 to 1e9 (mountain bars kept at 1e3 k_c). "
         "<i>K_B change</i> is the relative change from the previous ratio: K_B converges as "
         "the facets become inextensible. Condition: 2-norm condition number of the free-free "
-        "tangent at y = 0. Every case ends converged with a finite K_B or with a clear "
-        "error.</p>",
+        "tangent at y = 0. Each bend is repeated with 8 steps: <i>step_dependence</i> is the "
+        "relative change of K_B, and a case over 1e-3 is marked <i>step-dependent</i> (its "
+        "path can follow more than one equilibrium branch). <i>stable_path</i>: every "
+        "converged state has a positive definite tangent (an unstable path is refined "
+        "automatically, then refused). Every case ends converged with a finite K_B or with "
+        "a clear error.</p>",
         "<h3>Bar rigidity / crease stiffness</h3>", _html_table(res["ratio_scan"], cols),
         "<h3>Designs near the limits</h3>", _html_table(res["extreme_designs"], cols)]
     sec.tables["stability_bar_hinge"] = res["ratio_scan"] + res["extreme_designs"]
