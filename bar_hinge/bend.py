@@ -236,6 +236,10 @@ def _first_unstable_state(assembly: KreslingAssembly, bc: BoundaryConditions,
     """Index of the first converged state whose free tangent is not positive definite."""
     import scipy.linalg as sla
 
+    pd = path.positive_definite
+    if pd is not None and all(v is not None for v in pd):
+        bad = [i for i, v in enumerate(pd) if i > 0 and not v]
+        return bad[0] if bad else None
     structure = assembly.structure
     free = bc.free(structure.n_dofs)
     for i, u in enumerate(path.displacements[1:], start=1):

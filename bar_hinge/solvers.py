@@ -125,6 +125,9 @@ class PathResult:
         Newton iterations of each step.
     residuals : (n_steps + 1,) array
         Final out-of-balance norm of each step [N].
+    positive_definite : (n_steps + 1,) object array or None
+        Whether the tangent on the free DOFs is positive definite at each converged state
+        (a stable equilibrium); None where unknown (sparse solver) or not recorded.
     """
 
     load_factor: np.ndarray
@@ -132,6 +135,7 @@ class PathResult:
     reactions: np.ndarray
     iterations: np.ndarray
     residuals: np.ndarray
+    positive_definite: np.ndarray | None = None
 
     @property
     def n_steps(self) -> int:
@@ -153,27 +157,33 @@ class _FreeSolver:
         self.free = free
         self.dense = len(free) <= DENSE_LIMIT
         self.n_dofs = n_dofs
+        #: whether the last factorized free-free block was positive definite (None: unknown)
+        self.positive_definite: bool | None = None
 
     def factor(self, K: sp.csr_matrix, step: int, iteration: int, residual: float,
                load_factor: float):
         free = self.free
         try:
             if self.dense:
-                Kd = K.toarray()
+                Kd = K if isinstance(K, np.ndarray) else K.toarray()
                 Kff = Kd[np.ix_(free, free)]
                 try:
                     cho = sla.cho_factor(Kff, lower=True, check_finite=True)
+                    self.positive_definite = True
                     return (lambda b: sla.cho_solve(cho, b, check_finite=False)), Kd
                 except np.linalg.LinAlgError:
-                    pass
+                    self.positive_definite = False
                 with warnings.catch_warnings():
                     warnings.simplefilter("ignore", sla.LinAlgWarning)
                     lu = sla.lu_factor(Kff, check_finite=True)
                 if np.any(np.abs(np.diag(lu[0])) <= 1e-14 * np.abs(np.diag(Kff)).max()):
                     raise np.linalg.LinAlgError("singular") from None
                 return (lambda b: sla.lu_solve(lu, b, check_finite=False)), Kd
+            if isinstance(K, np.ndarray):
+                K = sp.csr_matrix(K)
             Kff = K[free][:, free].tocsc()
             lu = spla.splu(Kff)
+            self.positive_definite = None  # not known from a sparse LU
             return lu.solve, K
         except (np.linalg.LinAlgError, RuntimeError, ValueError) as exc:
             raise ConvergenceError(
@@ -230,9 +240,11 @@ def solve_displacement_control(
     solver = _FreeSolver(free, n)
     f_ext_ref = np.zeros(n) if bc.load is None else np.asarray(bc.load, dtype=float)
     u = np.zeros(n) if u0 is None else np.array(u0, dtype=float)
-    f, K = structure.force_and_stiffness(u)
+    f, K = structure.force_and_stiffness(u, dense=solver.dense)
+    factored = solver.factor(K, 0, 0, 0.0, 0.0)
     lam = 0.0
     out_lam, out_u, out_f, out_it, out_res = [0.0], [u.copy()], [f.copy()], [0], [0.0]
+    out_pd = [solver.positive_definite]
     targets = np.linspace(0.0, 1.0, n_steps + 1)[1:]
     dlam = 1.0 / n_steps
     step = 0
@@ -243,7 +255,7 @@ def solve_displacement_control(
             trial = min(lam + dlam, target)
             ok, u_new, f_new, K_new, its, res = _newton_step(
                 structure, solver, u, f, K, lam, trial, pres, bc.prescribed_values, f_ext_ref,
-                free, rtol, atol, max_iterations, step, length_scale,
+                free, rtol, atol, max_iterations, step, length_scale, factored,
             )
             if not ok:
                 if not adaptive or dlam <= min_step:
@@ -254,6 +266,9 @@ def solve_displacement_control(
                 dlam *= 0.5
                 continue
             u, f, K, lam = u_new, f_new, K_new, trial
+            # factorized once here: the predictor of the next step and the stability record
+            factored = solver.factor(K, step, its, res, lam)
+            pd_here = solver.positive_definite
             if adaptive and its <= 4:
                 dlam = min(dlam * 1.5, 1.0 / n_steps)
             if abs(lam - target) < 1e-14 or not adaptive:
@@ -263,17 +278,21 @@ def solve_displacement_control(
         out_f.append(f.copy())
         out_it.append(its)
         out_res.append(res)
+        out_pd.append(pd_here)
     return PathResult(np.array(out_lam), np.array(out_u), np.array(out_f),
-                      np.array(out_it), np.array(out_res))
+                      np.array(out_it), np.array(out_res), np.array(out_pd, dtype=object))
 
 
 def _newton_step(structure, solver, u, f, K, lam, lam_new, pres, pres_vals, f_ext_ref, free,
-                 rtol, atol, max_iterations, step, length_scale):
-    """One load step; returns (converged, u, f, K, iterations, residual)."""
+                 rtol, atol, max_iterations, step, length_scale, factored):
+    """One load step; returns (converged, u, f, K, iterations, residual).
+
+    ``factored`` is the factorization of ``K`` (the converged state the step starts from).
+    """
     u = u.copy()
     du_p = (lam_new - lam) * pres_vals
     # tangent predictor: free DOFs follow the prescribed increment linearly
-    solve, Kd = solver.factor(K, step, 0, 0.0, lam)
+    solve, Kd = factored
     if len(pres):
         if solver.dense:
             coupling = Kd[np.ix_(free, pres)] @ du_p
@@ -286,7 +305,7 @@ def _newton_step(structure, solver, u, f, K, lam, lam_new, pres, pres_vals, f_ex
     u[free] += solve(rhs)
     res = np.inf
     for it in range(max_iterations + 1):
-        f, K = structure.force_and_stiffness(u)
+        f, K = structure.force_and_stiffness(u, dense=solver.dense)
         _check_finite(u, f, step, it, lam)
         r = lam_new * f_ext_ref[free] - f[free]
         res = float(np.linalg.norm(r))
@@ -343,7 +362,7 @@ def solve_mgdc(
     F = np.asarray(bc.load, dtype=float)[free]
     u = np.zeros(n) if u0 is None else np.array(u0, dtype=float)
     lam = 0.0
-    f, K = structure.force_and_stiffness(u)
+    f, K = structure.force_and_stiffness(u, dense=solver.dense)
     out_lam, out_u, out_f, out_it, out_res = [0.0], [u.copy()], [f.copy()], [0], [0.0]
     length_scale = max(np.abs(structure.nodes).max(), 1e-12)
     sign = 1.0
@@ -400,7 +419,7 @@ def _mgdc_step(structure, solver, u, lam, f, K, F, free, dlam0, scale, sign, gsp
     u[free] += du
     lam_new = lam + dl
     for it in range(1, max_iterations + 1):
-        f_new, K_new = structure.force_and_stiffness(u)
+        f_new, K_new = structure.force_and_stiffness(u, dense=solver.dense)
         _check_finite(u, f_new, step, it, lam)
         r = lam_new * F - f_new[free]
         res = float(np.linalg.norm(r))

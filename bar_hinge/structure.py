@@ -138,9 +138,14 @@ class BarHingeStructure:
         return self.force_and_stiffness(u, want_stiffness=False)[0]
 
     def force_and_stiffness(
-        self, u: np.ndarray, want_stiffness: bool = True
-    ) -> tuple[np.ndarray, sp.csr_matrix | None]:
-        """Internal force [N] and tangent stiffness (sparse CSR) [N/m] at ``u``."""
+        self, u: np.ndarray, want_stiffness: bool = True, dense: bool = False
+    ) -> tuple[np.ndarray, sp.csr_matrix | np.ndarray | None]:
+        """Internal force [N] and tangent stiffness [N/m] at ``u``.
+
+        The stiffness is sparse (CSR), or a dense array with ``dense=True`` (the same
+        entries, scattered straight into an ``(n_dofs, n_dofs)`` array; cheaper for the
+        small systems that are solved densely).
+        """
         x = self.positions(u)
         pat = self._assembly
         _, fb, Kb = bar_energy_force_stiffness(
@@ -161,6 +166,10 @@ class BarHingeStructure:
         if not want_stiffness:
             return force, None
         data = np.concatenate([Kb.ravel(), Kh.ravel()])
+        if dense:
+            n = self.n_dofs
+            Kd = np.bincount(pat.dense_index, weights=data, minlength=n * n).reshape(n, n)
+            return force, Kd
         values = np.bincount(pat.csr_slot, weights=data, minlength=pat.nnz)
         K = sp.csr_matrix((values, pat.indices, pat.indptr), shape=(self.n_dofs, self.n_dofs))
         return force, K
@@ -196,6 +205,7 @@ class _AssemblyPattern:
 
     force_index: np.ndarray
     csr_slot: np.ndarray
+    dense_index: np.ndarray
     indptr: np.ndarray
     indices: np.ndarray
     nnz: int
@@ -220,4 +230,4 @@ class _AssemblyPattern:
         indptr = np.zeros(n + 1, dtype=np.int64)
         np.add.at(indptr, urows + 1, 1)
         indptr = np.cumsum(indptr)
-        return cls(force_index, slot, indptr, ucols.astype(np.int64), len(unique))
+        return cls(force_index, slot, key, indptr, ucols.astype(np.int64), len(unique))

@@ -119,3 +119,12 @@ def test_structure_input_errors():
         BarHingeStructure(np.eye(3), [[0, 5]], 1.0, np.zeros((0, 4)), np.zeros(0))
     with pytest.raises(StructureError, match="axial_rigidity"):
         BarHingeStructure(np.eye(3), [[0, 1]], -1.0, np.zeros((0, 4)), np.zeros(0))
+
+
+def test_dense_and_sparse_assembly_agree(module_structure):
+    s = module_structure
+    u = 1e-3 * np.random.default_rng(4).normal(size=s.n_dofs)
+    f1, K1 = s.force_and_stiffness(u)
+    f2, K2 = s.force_and_stiffness(u, dense=True)
+    np.testing.assert_array_equal(f1, f2)
+    np.testing.assert_allclose(K2, K1.toarray(), rtol=0, atol=1e-12 * np.abs(K2).max())
