@@ -718,16 +718,21 @@ def _html_table(rows: list[dict], columns: tuple[str, ...] | None = None) -> str
     if columns is None:
         columns = tuple(dict.fromkeys(k for r in rows for k in r))
     head = "".join(f"<th>{html.escape(c)}</th>" for c in columns)
-    body = "".join("<tr>" + "".join(f"<td>{_fmt(r.get(c))}</td>" for c in columns) + "</tr>"
-                   for r in rows)
+    def cell(v):
+        long = isinstance(v, str) and len(v) > 40
+        return f"<td class='long'>{_fmt(v)}</td>" if long else f"<td>{_fmt(v)}</td>"
+
+    body = "".join("<tr>" + "".join(cell(r.get(c)) for c in columns) + "</tr>" for r in rows)
     return f"<table><tr>{head}</tr>{body}</table>"
 
 
 CSS = """
 body{font-family:system-ui,sans-serif;max-width:1400px;margin:2em auto;padding:0 1em;
 color:#222;line-height:1.4}
-table{border-collapse:collapse;margin:0.6em 0 1.2em;font-size:0.82em}
-th,td{border:1px solid #ccc;padding:3px 6px;text-align:right}
+table{border-collapse:collapse;margin:0.6em 0 1.2em;font-size:0.82em;display:block;
+max-width:100%;overflow-x:auto}
+th,td{border:1px solid #ccc;padding:3px 6px;text-align:right;vertical-align:top}
+td.long{text-align:left;min-width:26em;font-size:0.92em}
 th{background:#f0f3f7} td:first-child{text-align:left}
 img{max-width:100%;border:1px solid #eee;margin:0.4em 0}
 figure{display:inline-block;margin:0.4em;max-width:32%} figcaption{font-size:0.8em}
