@@ -117,12 +117,17 @@ def dihedral_angle(
         returned in ``[0, 2 pi)``; with it, in ``(reference - pi, reference + pi]``.
     """
     _, e, _, m, n = _hinge_vectors(x, hinges)
-    e_hat = e / np.linalg.norm(e, axis=1)[:, None]
+    return _angle(e, m, n, reference)
+
+
+def _angle(e, m, n, reference=None):
+    e_hat = e / np.sqrt(np.einsum("ij,ij->i", e, e))[:, None]
     cos_part = np.einsum("ij,ij->i", m, n)
     sin_part = np.einsum("ij,ij->i", _cross(m, n), e_hat)
     theta = np.mod(np.arctan2(sin_part, cos_part), TWO_PI)
     if reference is not None:
-        theta = reference + np.angle(np.exp(1j * (theta - reference)))
+        # the representative of theta in (reference - pi, reference + pi]
+        theta = reference - np.mod(reference - theta + np.pi, TWO_PI) + np.pi
     return theta
 
 
@@ -164,7 +169,10 @@ def dihedral_gradient_hessian(x: np.ndarray, hinges: np.ndarray) -> tuple[np.nda
     derivative, written with the Jacobians of ``m = u x e`` and ``n = e x w``; it is
     symmetric (to round-off) and checked against finite differences in the tests.
     """
-    u, e, w, m, n = _hinge_vectors(x, hinges)
+    return _gradient_hessian(*_hinge_vectors(x, hinges))
+
+
+def _gradient_hessian(u, e, w, m, n):
     grad, (s, s2, q, p, a, b, gi, gl) = _gradient_parts(u, e, w, m, n)
     nh = u.shape[0]
     I3 = np.eye(3)[None]
@@ -220,15 +228,16 @@ def hinge_energy_force_stiffness(
     [N m/rad]; the stiffness matrix is Appendix 1's
     ``k L dtheta (x) dtheta + M d2theta`` with ``M = k L (theta - theta0)``.
     """
-    theta = dihedral_angle(x, hinges, reference=rest_angle)
+    vectors = _hinge_vectors(x, hinges)
+    theta = _angle(vectors[1], vectors[3], vectors[4], rest_angle)
     moment = rotational_stiffness * (theta - rest_angle)
     energy = 0.5 * moment * (theta - rest_angle)
     if want_stiffness:
-        grad, hess = dihedral_gradient_hessian(x, hinges)
+        grad, hess = _gradient_hessian(*vectors)
         K = rotational_stiffness[:, None, None] * grad[:, :, None] * grad[:, None, :]
         K += moment[:, None, None] * hess
     else:
-        grad = dihedral_gradient(x, hinges)
+        grad = -_gradient_parts(*vectors)[0]
         K = None
     force = moment[:, None] * grad
     return energy, force, K, theta

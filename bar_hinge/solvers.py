@@ -18,7 +18,6 @@ Linear solves
 
 from __future__ import annotations
 
-import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -38,6 +37,9 @@ __all__ = [
 ]
 
 DENSE_LIMIT = 1500
+
+_potrf, _potrs, _getrf, _getrs = sla.lapack.get_lapack_funcs(
+    ("potrf", "potrs", "getrf", "getrs"), (np.zeros(1),))
 
 
 class ConvergenceError(RuntimeError):
@@ -167,18 +169,21 @@ class _FreeSolver:
             if self.dense:
                 Kd = K if isinstance(K, np.ndarray) else K.toarray()
                 Kff = Kd[np.ix_(free, free)]
-                try:
-                    cho = sla.cho_factor(Kff, lower=True, check_finite=True)
+                if not np.all(np.isfinite(Kff)):
+                    raise np.linalg.LinAlgError("non-finite tangent")
+                if Kff.size == 0:  # every DOF constrained
                     self.positive_definite = True
-                    return (lambda b: sla.cho_solve(cho, b, check_finite=False)), Kd
-                except np.linalg.LinAlgError:
-                    self.positive_definite = False
-                with warnings.catch_warnings():
-                    warnings.simplefilter("ignore", sla.LinAlgWarning)
-                    lu = sla.lu_factor(Kff, check_finite=True)
-                if np.any(np.abs(np.diag(lu[0])) <= 1e-14 * np.abs(np.diag(Kff)).max()):
-                    raise np.linalg.LinAlgError("singular") from None
-                return (lambda b: sla.lu_solve(lu, b, check_finite=False)), Kd
+                    return (lambda b: np.zeros(0)), Kd
+                # LAPACK directly: the scipy wrappers cost as much as the factorization here
+                chol, info = _potrf(Kff, lower=1, clean=0, overwrite_a=0)
+                if info == 0:
+                    self.positive_definite = True
+                    return (lambda b: _potrs(chol, b, lower=1)[0]), Kd
+                self.positive_definite = False
+                lu, piv, info = _getrf(Kff, overwrite_a=0)
+                if info != 0 or np.any(np.abs(np.diag(lu)) <= 1e-14 * np.abs(np.diag(Kff)).max()):
+                    raise np.linalg.LinAlgError("singular")
+                return (lambda b: _getrs(lu, piv, b)[0]), Kd
             if isinstance(K, np.ndarray):
                 K = sp.csr_matrix(K)
             Kff = K[free][:, free].tocsc()
