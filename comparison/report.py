@@ -738,6 +738,7 @@ img{max-width:100%;border:1px solid #eee;margin:0.4em 0}
 figure{display:inline-block;margin:0.4em;max-width:32%} figcaption{font-size:0.8em}
 h2{border-bottom:2px solid #4a6fa5;padding-bottom:0.2em;margin-top:2em}
 code{background:#f4f4f4;padding:0 3px}
+pre{white-space:pre-wrap;background:#f8f8f8;padding:0.5em}
 .meta{color:#666;font-size:0.85em}
 """
 
