@@ -124,7 +124,7 @@ class PathResult:
     reactions : (n_steps + 1, n_dofs) array
         Internal force ``f_int`` [N]; on constrained DOFs this is the support reaction.
     iterations : (n_steps + 1,) int array
-        Newton iterations of each step.
+        Newton iterations of each step (summed over its sub-steps when a step was cut).
     residuals : (n_steps + 1,) array
         Final out-of-balance norm of each step [N].
     positive_definite : (n_steps + 1,) object array or None
@@ -155,10 +155,9 @@ class _FreeSolver:
     and positive definite on stable branches) and fall back to LU.
     """
 
-    def __init__(self, free: np.ndarray, n_dofs: int) -> None:
+    def __init__(self, free: np.ndarray) -> None:
         self.free = free
         self.dense = len(free) <= DENSE_LIMIT
-        self.n_dofs = n_dofs
         #: whether the last factorized free-free block was positive definite (None: unknown)
         self.positive_definite: bool | None = None
 
@@ -242,7 +241,7 @@ def solve_displacement_control(
     n = structure.n_dofs
     free = bc.free(n)
     pres = bc.prescribed
-    solver = _FreeSolver(free, n)
+    solver = _FreeSolver(free)
     f_ext_ref = np.zeros(n) if bc.load is None else np.asarray(bc.load, dtype=float)
     u = np.zeros(n) if u0 is None else np.array(u0, dtype=float)
     f, K = structure.force_and_stiffness(u, dense=solver.dense)
@@ -255,6 +254,7 @@ def solve_displacement_control(
     step = 0
     length_scale = max(np.abs(structure.nodes).max(), 1e-12)
     for target in targets:
+        step_iterations = 0  # over the sub-steps that reach this target
         while lam < target - 1e-14:
             step += 1
             trial = min(lam + dlam, target)
@@ -274,14 +274,13 @@ def solve_displacement_control(
             # factorized once here: the predictor of the next step and the stability record
             factored = solver.factor(K, step, its, res, lam)
             pd_here = solver.positive_definite
+            step_iterations += its
             if adaptive and its <= 4:
                 dlam = min(dlam * 1.5, 1.0 / n_steps)
-            if abs(lam - target) < 1e-14 or not adaptive:
-                lam = target if abs(lam - target) < 1e-14 else lam
         out_lam.append(lam)
         out_u.append(u.copy())
         out_f.append(f.copy())
-        out_it.append(its)
+        out_it.append(step_iterations)
         out_res.append(res)
         out_pd.append(pd_here)
     return PathResult(np.array(out_lam), np.array(out_u), np.array(out_f),
@@ -363,7 +362,7 @@ def solve_mgdc(
     atol = _default_atol(structure) if atol is None else atol
     n = structure.n_dofs
     free = bc.free(n)
-    solver = _FreeSolver(free, n)
+    solver = _FreeSolver(free)
     F = np.asarray(bc.load, dtype=float)[free]
     u = np.zeros(n) if u0 is None else np.array(u0, dtype=float)
     lam = 0.0

@@ -182,22 +182,6 @@ class BarHingeStructure:
         """Dihedral angle of every hinge [rad], unwrapped around its rest angle."""
         return dihedral_angle(self.positions(u), self.hinges, reference=self.rest_angle)
 
-    def with_stiffness(
-        self, axial_rigidity: np.ndarray | None = None, hinge_stiffness: np.ndarray | None = None
-    ) -> BarHingeStructure:
-        """A copy with other bar rigidities [N] or hinge stiffnesses [N/rad]."""
-        return BarHingeStructure(
-            nodes=self.nodes,
-            bars=self.bars,
-            axial_rigidity=self.axial_rigidity if axial_rigidity is None else axial_rigidity,
-            hinges=self.hinges,
-            hinge_stiffness=self.hinge_stiffness if hinge_stiffness is None else hinge_stiffness,
-            rest_angle=self.rest_angle,
-            bar_category=self.bar_category,
-            hinge_category=self.hinge_category,
-            category_names=self.category_names,
-        )
-
 
 @dataclass(frozen=True)
 class _AssemblyPattern:

@@ -70,14 +70,12 @@ def render_module_pictures(design: KreslingDesign, fig_dir: Path, vtk_dir: Path,
                           f"bar-hinge, state ({state}): reference (grey) and deformed at "
                           f"y = 5 mm (true scale)"))
     if fe:
-        from shell_fe.kresling_bend import MESH_LEVELS, kresling_bend_fe
+        from shell_fe.kresling_bend import MESH_LEVELS, kresling_bend_fe, mesh_level_kwargs
 
-        h, along, n_half = MESH_LEVELS["quick" if quick else "full"][0]
+        level = mesh_level_kwargs(MESH_LEVELS["quick" if quick else "full"][0])
         for state in (1, 0):
             path = vtk_dir / f"fe_bend_state{state}_deformed.vtu"
-            r = kresling_bend_fe(design, state, h=h * 1e-3, strip_width=1e-3,
-                                 strip_along=along * 1e-3, min_elements_across=2 * n_half,
-                                 vtk_path=path)
+            r = kresling_bend_fe(design, state, strip_width=1e-3, vtk_path=path, **level)
             grid = pv.read(path)
             grid.points *= 1e3  # mm
             # the linear FE solution is for y = 1 mm: scale to the 5 mm of the bend

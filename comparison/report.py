@@ -67,10 +67,10 @@ class ReportConfig:
         :data:`shell_fe.kresling_bend.MESH_LEVELS`; ``"coarse"`` is the first mesh of
         ``"quick"`` alone (no extrapolation: the quick report shows trends only).
         """
-        from shell_fe.kresling_bend import MESH_LEVELS
+        from shell_fe.kresling_bend import MESH_LEVELS, mesh_level_kwargs
 
         name = "quick" if self.fe_levels == "coarse" else self.fe_levels
-        levels = [_level_kwargs(level) for level in MESH_LEVELS[name]]
+        levels = [mesh_level_kwargs(level) for level in MESH_LEVELS[name]]
         return levels[:1] if self.fe_levels == "coarse" else levels
 
 
@@ -102,18 +102,9 @@ class _Progress:
             self.bar.close()
 
 
-def _level_kwargs(level) -> dict:
-    """A MESH_LEVELS entry, ``(h_mm, strip_along_mm, elements across a half strip)`` or a
-    dict of keyword arguments of ``kresling_bend_fe``, as keyword arguments in SI."""
-    if isinstance(level, dict):
-        return dict(level)
-    h, along, n_half = level[:3]
-    return {"h": h * 1e-3, "strip_along": along * 1e-3, "min_elements_across": 2 * int(n_half)}
-
-
 def _level_size(kwargs: dict) -> float:
     """The mesh size the Richardson extrapolation uses (the along-strip element length)."""
-    return float(kwargs.get("strip_along", kwargs.get("h")))
+    return float(kwargs["strip_along"])
 
 
 def _key(N, lam, L0):
@@ -383,7 +374,7 @@ def _discrepancies(rows: list[dict], n: int = 3) -> list[dict]:
     return out
 
 
-def _section_summary(table: Section, cfg: ReportConfig) -> Section:
+def _section_summary(table: Section) -> Section:
     sec = Section("summary", "Summary: the largest discrepancies")
     names = {"bh": "bar-hinge", "fe": "shell FE", "exp": "experiment"}
     items = _discrepancies(table.data["rows"])
@@ -465,14 +456,14 @@ def _section_stability(cfg: ReportConfig, cache: ResultCache, prog: _Progress) -
                     lambda: stability_study(quick=cfg.quick))
     prog.step("bar-hinge stability")
     cols = ("case", "state", "N", "lam", "L0_mm", "status", "K_B_Nm_per_rad",
-            "K_B_8_steps_Nm_per_rad", "step_dependence", "stable_path",
+            "K_B_16_steps_Nm_per_rad", "step_dependence", "stable_path",
             "K_B_change_from_previous", "iterations", "max_residual_N", "condition", "error")
     sec.html += [
         "<p>Bar-hinge, three-point bend. Ratio scan: rigidity of the ordinary bars over the "
         "crease stiffness from 1e3 to 1e9 (mountain bars kept at 1e3 k_c). "
         "<i>K_B change</i> is the relative change from the previous ratio: K_B converges as "
         "the facets become inextensible. Condition: 2-norm condition number of the free-free "
-        "tangent at y = 0. Each bend is repeated with 8 steps: <i>step_dependence</i> is the "
+        "tangent at y = 0. Each bend is repeated with 16 steps: <i>step_dependence</i> is the "
         "relative change of K_B, and a case over 1e-3 is marked <i>step-dependent</i> (its "
         "path can follow more than one equilibrium branch). <i>stable_path</i>: every "
         "converged state has a positive definite tangent (an unstable path is refined "
@@ -676,16 +667,12 @@ def _section_arm(cfg: ReportConfig, prog: _Progress, out: Path) -> Section | Non
     prog.step("arm")
     uri = "data:image/png;base64," + base64.b64encode(png.read_bytes()).decode()
     rows = []
-    for config, entry in summary.get("configurations", {}).items():
-        levels = entry.get("levels", entry.get("rows", [])) if isinstance(entry, dict) else entry
-        for level in levels:
-            tip = level.get("tip_mm")
-            rows.append({"configuration": config,
-                         "n0": entry.get("n0") if isinstance(entry, dict) else config.count("0"),
-                         "dl_mm": level.get("dl_mm"),
-                         "tip_x_mm": tip[0] if tip else None,
-                         "tip_z_mm": tip[2] if tip else None,
-                         "theta_deg": level.get("theta_deg")})
+    for config, entry in summary["configurations"].items():
+        for level in entry["levels"]:
+            tip = level["tip_mm"]
+            rows.append({"configuration": config, "n0": entry["n0"], "dl_mm": level["dl_mm"],
+                         "tip_x_mm": tip[0], "tip_z_mm": tip[2],
+                         "theta_deg": level["theta_deg"]})
     sec.html += ["<p>The paper's arm: three modules of N = 10, lam = 0.9, L0 = 15 mm, "
                  "R = 30 mm; tendons at d = 32 mm; dl_i = 0, 8 n0, 14 n0, 20 n0 mm (paper "
                  "Fig. 7). Constant-curvature joints, straight links (<code>docs/arm.md"
@@ -789,7 +776,7 @@ def build_report(out_dir: str | Path, config: ReportConfig | None = None, *,
                 return sec
 
             table = timed("table", _section_table, cfg, cache, prog, fig_dir, results)
-            sections.insert(0, _section_summary(table, cfg))
+            sections.insert(0, _section_summary(table))
             timed("accuracy", _section_accuracy, cfg, cache, prog, fig_dir, table)
             timed("stability", _section_stability, cfg, cache, prog)
             timed("calibration", _section_calibration, cfg, cache, prog)

@@ -64,6 +64,8 @@ from typing import Any
 from bar_hinge.design import DesignError, KreslingDesign
 from bar_hinge.kresling import KreslingStiffness
 
+from ._io import atomic_write_text
+
 __all__ = [
     "BarHingeSettings",
     "Case",
@@ -323,6 +325,8 @@ def default_scenes() -> list[Scene]:
 # ------------------------------------------------------------------ running
 def run_bar_hinge_case(scene: Scene, case: Case) -> dict[str, Any]:
     """One bar-hinge case as a JSON-ready dict (units in the keys)."""
+    from .payloads import bend_payload, snap_payload
+
     s = scene.bar_hinge
     if case.test == "bend":
         from bar_hinge.bend import three_point_bend
@@ -330,23 +334,11 @@ def run_bar_hinge_case(scene: Scene, case: Case) -> dict[str, Any]:
         r = three_point_bend(scene.design, case.states[0], n_modules=len(case.states),
                              stiffness=s.stiffness, y_max=s.y_max_mm * 1e-3, n_steps=s.steps,
                              axial=s.axial, support=s.support)
-        return {
-            "model": "bar-hinge", "test": "bend", "state": r.state,
-            "K_B_Nm_per_rad": r.K_B, "K_B_tangent_Nm_per_rad": r.K_B_tangent,
-            "K_B_secant_Nm_per_rad": r.K_B_secant, "L_mm": r.module_length * 1e3,
-            "y_mm": (r.y * 1e3).tolist(), "F_N": r.force.tolist(),
-            "M_Nm": r.moment.tolist(), "angle_rad": r.angle.tolist(),
-            "iterations": r.iterations, "runtime_s": r.runtime, "_result": r,
-        }
+        return {"test": "bend", **bend_payload(r), "_result": r}
     from bar_hinge.snap import axial_snap_through
 
     r = axial_snap_through(scene.design, stiffness=s.stiffness, n_target_steps=s.snap_steps)
-    return {
-        "model": "bar-hinge", "test": "snap", "state": 1,
-        "F_snap_N": r.F_snap, "u_snap_mm": r.u_snap * 1e3, "F_min_N": r.F_min,
-        "bistable": r.bistable, "u_mm": (r.u * 1e3).tolist(), "F_N": r.force.tolist(),
-        "steps": r.steps, "iterations": r.iterations, "runtime_s": r.runtime, "_result": r,
-    }
+    return {"test": "snap", **snap_payload(r), "_result": r}
 
 
 def run_shell_fe_case(scene: Scene, case: Case) -> dict[str, Any] | None:
@@ -413,8 +405,6 @@ SUMMARY_COLUMNS = ("case", "model", "test", "state", "K_B_Nm_per_rad", "K_B_tang
 def write_scene_outputs(scene: Scene, result: dict, out_dir: Path) -> None:
     out_dir.mkdir(parents=True, exist_ok=True)
     if scene.outputs.get("json", True):
-        from ._io import atomic_write_text
-
         atomic_write_text(out_dir / "results.json", json.dumps(public(result), indent=2))
     if scene.outputs.get("csv", True):
         with open(out_dir / "cases.csv", "w", newline="") as fh:

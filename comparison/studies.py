@@ -14,7 +14,7 @@ import numpy as np
 
 from bar_hinge.bend import bend_boundary_conditions, three_point_bend
 from bar_hinge.design import DesignError, KreslingDesign
-from bar_hinge.kresling import KreslingStiffness, build_assembly
+from bar_hinge.kresling import KreslingAssembly, KreslingStiffness
 from bar_hinge.solvers import ConvergenceError
 
 __all__ = [
@@ -65,10 +65,8 @@ def bar_hinge_accuracy_vs_time(
             "rows": rows}
 
 
-def condition_estimate(design: KreslingDesign, state: int,
-                       stiffness: KreslingStiffness | None = None) -> float:
+def condition_estimate(a: KreslingAssembly) -> float:
     """2-norm condition number of the free-free tangent of the bend at y = 0."""
-    a = build_assembly(design, [state, state], stiffness)
     bc, _ = bend_boundary_conditions(a, 1e-3)
     _, K = a.structure.force_and_stiffness(np.zeros(a.structure.n_dofs))
     free = bc.free(a.structure.n_dofs)
@@ -91,12 +89,13 @@ def _bend_case(label: str, design_args: dict, stiffness: KreslingStiffness | Non
         return row | {"status": "error", "error": str(exc),
                       "time_s": time.perf_counter() - t0}
     finite = bool(np.all(np.isfinite(r.force)) and math.isfinite(r.K_B))
-    # the same bend with twice the steps: a different K_B means the path switched branches
+    # the same bend with four times the steps (beyond the automatic refinement of an
+    # unstable path to 8): a different K_B means the path can follow another branch
     try:
-        r2 = three_point_bend(design, state, stiffness=stiffness, n_steps=8)
+        r2 = three_point_bend(design, state, stiffness=stiffness, n_steps=16)
         step_check = abs(r2.K_B / r.K_B - 1)
     except (ConvergenceError, ValueError) as exc:
-        step_check, r2 = f"8 steps failed: {exc}", None
+        step_check, r2 = f"16 steps failed: {exc}", None
     consistent = isinstance(step_check, float) and step_check < 1e-3
     status = "converged" if finite else "non-finite"
     if finite and not consistent:
@@ -104,11 +103,11 @@ def _bend_case(label: str, design_args: dict, stiffness: KreslingStiffness | Non
     return row | {
         "status": status,
         "K_B_Nm_per_rad": r.K_B, "K_B_tangent_Nm_per_rad": r.K_B_tangent,
-        "K_B_8_steps_Nm_per_rad": None if r2 is None else r2.K_B,
+        "K_B_16_steps_Nm_per_rad": None if r2 is None else r2.K_B,
         "step_dependence": step_check,
         "stable_path": r.is_stable(),
         "iterations": r.iterations, "max_residual_N": float(r.path.residuals.max()),
-        "condition": condition_estimate(design, state, stiffness),
+        "condition": condition_estimate(r.assembly),
         "time_s": time.perf_counter() - t0,
     }
 
@@ -117,9 +116,9 @@ def stability_study(quick: bool = False) -> dict:
     """Stiff and extreme bar-hinge cases: bar/crease ratios 1e3..1e9 and designs at the limits.
 
     Each row says converged or gives the error, with iterations, the largest final residual,
-    the condition number of the tangent and K_B.  Each bend is repeated with twice the
-    steps (8): a K_B that changes by more than 1e-3 marks the case "step-dependent" (the
-    path switched to another equilibrium branch), and ``stable_path`` says whether every
+    the condition number of the tangent and K_B.  Each bend is repeated with four times the
+    steps (16): a K_B that changes by more than 1e-3 marks the case "step-dependent" (the
+    path can follow another equilibrium branch), and ``stable_path`` says whether every
     converged state has a positive definite tangent.  The ratio scan varies the rigidity of the
     ordinary bars (``bar_factor``) and keeps the mountain-crease bars at ``1e3 k_c``: as the
     facets become inextensible K_B must converge, and the relative change of K_B from one

@@ -31,7 +31,7 @@ from .model import ShellOptions, solve_shell
 from .spec import Fix, at_point, on_regions
 
 __all__ = ["DEFAULT_VERTEX_SIZE", "FEBendResult", "MESH_LEVELS", "Richardson",
-           "kresling_bend_converged", "kresling_bend_fe", "kresling_bend_levels", "richardson",
+           "kresling_bend_fe", "kresling_bend_levels", "mesh_level_kwargs", "richardson",
            "vertex_values"]
 
 #: Element length along the strips at the ring vertices (the mountain-slit ends) used by
@@ -355,13 +355,11 @@ def richardson(values: Sequence[float], sizes: Sequence[float]) -> Richardson:
     return Richardson(f_inf, p, abs(f3 - f_inf) / abs(f_inf), (f1, f2, f3), (h1, h2, h3))
 
 
-def kresling_bend_converged(design, state: int, h_coarse: float = 4e-3,
-                            ratio: float = math.sqrt(2), **kwargs
-                            ) -> tuple[Richardson, list[FEBendResult]]:
-    """:func:`kresling_bend_fe` on three meshes ``h, h/r, h/r^2`` and their extrapolation."""
-    hs = [h_coarse / ratio**i for i in range(3)]
-    runs = [kresling_bend_fe(design, state, h=h, **kwargs) for h in hs]
-    return richardson([r.K_B_Nm_per_rad for r in runs], hs), runs
+def mesh_level_kwargs(level) -> dict:
+    """Keyword arguments of :func:`kresling_bend_fe` (SI) for one :data:`MESH_LEVELS` entry
+    ``(h_mm, strip_along_mm, elements across a half strip)``."""
+    h, along, n_half = level
+    return {"h": h * 1e-3, "strip_along": along * 1e-3, "min_elements_across": 2 * int(n_half)}
 
 
 def kresling_bend_levels(design, state: int, level: str = "full", strip_width: float = 1e-3,
@@ -373,13 +371,8 @@ def kresling_bend_levels(design, state: int, level: str = "full", strip_width: f
     """
     if level not in MESH_LEVELS:
         raise ValueError(f"level must be one of {sorted(MESH_LEVELS)}, got {level!r}")
-    runs = [kresling_bend_fe(design, state, h=h * 1e-3, strip_width=strip_width,
-                             strip_along=along * 1e-3, min_elements_across=2 * n_half,
-                             **kwargs)
-            for h, along, n_half in MESH_LEVELS[level]]
+    runs = [kresling_bend_fe(design, state, strip_width=strip_width,
+                             **mesh_level_kwargs(level_), **kwargs)
+            for level_ in MESH_LEVELS[level]]
     sizes = [along for _, along, _ in MESH_LEVELS[level]]
     return richardson([r.K_B_Nm_per_rad for r in runs], sizes), runs
-
-
-def _finite(x: float) -> bool:
-    return bool(np.isfinite(x))

@@ -8,12 +8,8 @@ and only rank 0 prints.
 from __future__ import annotations
 
 import argparse
-import sys
 
-__all__ = ["INSTALL_HINT", "run_shell_fe"]
-
-INSTALL_HINT = ("--model shell-fe needs the FE stack (dolfinx, gmsh): "
-                "install it with pip install -e '.[fe]'")
+__all__ = ["run_shell_fe"]
 
 #: Default mesh size of the shell-FE bend [mm]: the finest level of
 #: ``shell_fe.kresling_bend.MESH_LEVELS["full"]`` (h = 4 mm, strip_along = h / 2, one
@@ -21,23 +17,12 @@ INSTALL_HINT = ("--model shell-fe needs the FE stack (dolfinx, gmsh): "
 DEFAULT_H_MM = 4.0
 
 
-def _fe_available() -> bool:
-    try:
-        import dolfinx_solver  # noqa: F401
-        import gmsh  # noqa: F401
-        from dolfinx import fem  # noqa: F401
-    except ImportError:
-        return False
-    return True
-
-
 def run_shell_fe(args: argparse.Namespace) -> int:
     """Run the shell-FE bend for parsed ``kresling bend`` arguments; returns the exit status."""
     from ._common import design_from_args, positive_mm, print_json, stiffness_from_args
+    from ._fe_check import require_fe
 
-    if not _fe_available():
-        print(INSTALL_HINT, file=sys.stderr)
-        return 2
+    require_fe()
     if getattr(args, "support", "axis") != "axis" or getattr(args, "axial", "free") != "free":
         raise ValueError("--model shell-fe supports only --support axis --axial free")
     h = positive_mm("--h", DEFAULT_H_MM if args.h is None else args.h)
@@ -49,9 +34,10 @@ def run_shell_fe(args: argparse.Namespace) -> int:
 
     # the mesh rule of MESH_LEVELS: structured strips with elements of h / 2 along them, one
     # element across each half strip, graded to DEFAULT_VERTEX_SIZE at the ring vertices
+    strip_along = 0.5 * h
     r = kresling_bend_fe(design, args.state, h=h, strip_width=w, n_modules=args.modules,
                          stiffness=stiffness_from_args(args), min_elements_across=2,
-                         strip_along=0.5 * h)
+                         strip_along=strip_along)
     if MPI.COMM_WORLD.rank != 0:
         return 0
     payload = {
@@ -68,7 +54,7 @@ def run_shell_fe(args: argparse.Namespace) -> int:
         "n_triangles": r.n_triangles,
         "h_mm": r.h_mm,
         "strip_width_mm": r.strip_width_mm,
-        "strip_along_mm": 0.5 * r.h_mm,
+        "strip_along_mm": strip_along * 1e3,
         "vertex_size_mm": DEFAULT_VERTEX_SIZE * 1e3,
         "mpi_ranks": MPI.COMM_WORLD.size,
         "energy_fraction": r.energy_fraction,

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 
+from ..payloads import bend_payload
 from ._common import (
     add_design_args,
     add_stiffness_args,
@@ -70,23 +71,3 @@ def run(args: argparse.Namespace) -> int:
     print(f"  F at {args.y_max:g} mm = {payload['F_N'][-1]:.4g} N; {payload['iterations']} "
           f"Newton iterations, {payload['runtime_s'] * 1e3:.1f} ms")
     return 0
-
-
-def bend_payload(result) -> dict:
-    """The JSON contract of ``kresling bend --model bar-hinge``."""
-    return {
-        "model": "bar-hinge",
-        "state": result.state,
-        "K_B_Nm_per_rad": result.K_B,
-        "K_B_tangent_Nm_per_rad": result.K_B_tangent,
-        "K_B_secant_Nm_per_rad": result.K_B_secant,
-        "K_B_definition": "least-squares slope through the origin of M = F L against "
-                          "phi = atan(y/L) over the whole curve",
-        "L_mm": result.module_length * 1e3,
-        "y_mm": (result.y * 1e3).tolist(),
-        "F_N": result.force.tolist(),
-        "M_Nm": result.moment.tolist(),
-        "angle_rad": result.angle.tolist(),
-        "iterations": result.iterations,
-        "runtime_s": result.runtime,
-    }

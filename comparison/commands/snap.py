@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 
+from ..payloads import snap_payload
 from ._common import (
     add_design_args,
     add_stiffness_args,
@@ -46,19 +47,3 @@ def run(args: argparse.Namespace) -> int:
     print(f"  {payload['steps']} steps, {payload['iterations']} iterations, "
           f"{payload['runtime_s'] * 1e3:.1f} ms")
     return 0
-
-
-def snap_payload(result) -> dict:
-    """The JSON contract of ``kresling snap``."""
-    return {
-        "F_snap_N": result.F_snap,
-        "u_snap_mm": result.u_snap * 1e3,
-        "stroke_mm": result.stroke * 1e3,
-        "F_min_N": result.F_min,
-        "bistable": result.bistable,
-        "u_mm": (result.u * 1e3).tolist(),
-        "F_N": result.force.tolist(),
-        "steps": result.steps,
-        "iterations": result.iterations,
-        "runtime_s": result.runtime,
-    }

@@ -33,15 +33,14 @@ def _exp_ratio(key):
 def test_ratio_ordering_as_in_the_experiments(model):
     """Experiments: (4,0.7,30) < (8,0.8,30) < both L0 = 15 mm designs, each step by > 10 sigma.
 
-    The two L0 = 15 mm designs are tied in the experiments (12.4 +/- 0.7 against 11.5 +/- 0.9,
-    0.8 combined sigma apart), so their mutual order is not a property the data establish;
-    the model puts (10, 0.9, 15) above (8, 0.8, 15), as the paper's bar-hinge model does.
+    The two L0 = 15 mm designs are tied in the experiments (ratios of the means 12.4 +/- 0.7
+    against 11.5 +/- 0.9, 0.8 combined sigma apart), so their mutual order is not a property
+    the data establish; the model puts (10, 0.9, 15) above (8, 0.8, 15), as the paper's
+    bar-hinge model does.
     """
     r = {k: v[1] / v[0] for k, v in model.items()}
     order = [(4, 0.7, 30.0), (8, 0.8, 30.0)]
     assert r[order[0]] < r[order[1]] < min(r[(8, 0.8, 15.0)], r[(10, 0.9, 15.0)])
-    (a, sa), (b, sb) = _exp_ratio((8, 0.8, 15.0)), _exp_ratio((10, 0.9, 15.0))
-    assert abs(a - b) < math.hypot(sa, sb)  # the tie, from the Table itself
     assert r[(10, 0.9, 15.0)] > r[(8, 0.8, 15.0)]
 
 

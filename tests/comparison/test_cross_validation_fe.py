@@ -18,17 +18,16 @@ from bar_hinge.design import TABLE_DESIGNS, KreslingDesign
 
 @pytest.fixture(scope="module")
 def both_models():
-    from shell_fe.kresling_bend import MESH_LEVELS, kresling_bend_fe
+    from shell_fe.kresling_bend import MESH_LEVELS, kresling_bend_fe, mesh_level_kwargs
 
-    h, along, n_half = MESH_LEVELS["full"][0]
+    level = mesh_level_kwargs(MESH_LEVELS["full"][0])
     out = {}
     for key in TABLE_DESIGNS:
         N, lam, L0 = key
         d = KreslingDesign.from_mm(N, 30.0, L0, lam)
         out[key] = {
             s: (three_point_bend(d, s).K_B_tangent,
-                kresling_bend_fe(d, s, h=h * 1e-3, strip_width=1e-3, strip_along=along * 1e-3,
-                                 min_elements_across=2 * n_half).K_B_Nm_per_rad)
+                kresling_bend_fe(d, s, strip_width=1e-3, **level).K_B_Nm_per_rad)
             for s in (0, 1)}
     return out
 

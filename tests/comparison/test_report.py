@@ -47,9 +47,12 @@ def test_stability_cases_never_end_in_nan(quick_report):
     _, doc = quick_report
     stab = doc["sections"]["stability"]["bar_hinge"]
     for row in stab["ratio_scan"] + stab["extreme_designs"]:
-        assert row["status"] in ("converged", "error", "invalid design"), row
-        if row["status"] == "converged":
+        assert row["status"] in ("converged", "converged, step-dependent", "error",
+                                 "invalid design"), row
+        if row["status"].startswith("converged"):
             assert row["K_B_Nm_per_rad"] > 0
+            dependent = row["step_dependence"] > 1e-3
+            assert dependent == (row["status"] == "converged, step-dependent"), row
         else:
             assert row["error"]
 

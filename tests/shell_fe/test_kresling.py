@@ -74,9 +74,9 @@ def test_cli_two_ranks_only_rank0_prints():
 
 def test_cli_without_fe_stack_says_how_to_install(monkeypatch, capsys):
     from comparison.cli import main
-    from comparison.commands import _bend_fe
+    from comparison.commands import _fe_check
 
-    monkeypatch.setattr(_bend_fe, "_fe_available", lambda: False)
+    monkeypatch.setattr(_fe_check, "fe_available", lambda: False)
     code = main(["bend", "--model", "shell-fe", "--N", "8", "--lam", "0.8", "--L0", "30",
                  "--state", "1"])
     err = capsys.readouterr().err.strip().splitlines()
