@@ -11,10 +11,25 @@ Assembly (docs/performance.md)
     a sweep with the same ``N``); the CSR pattern is built only when a sparse matrix is
     asked for.  ``scipy.sparse`` is imported only then, so that a dense solve needs numpy
     alone.
+
+Element kernels (docs/performance.md)
+    The assembly computes the element forces and stiffnesses either with the vectorized numpy
+    kernels of :mod:`bar_hinge.elements` (``"numpy"``, the default, needs nothing else) or
+    with one compiled loop over the elements that adds every entry straight into its slot
+    (``"numba"``, :mod:`bar_hinge._compiled`, the optional ``fast`` extra).  The two agree
+    to round-off.  The compiled kernel pays off over many solves: importing numba costs about
+    0.3-0.5 s per process (more than a whole bend), its first compilation 2-4 s once per
+    checkout (cached in ``__pycache__``).  So it is never chosen implicitly for one solve:
+    ``KRESLING_KERNEL=numba`` (or ``auto``: numba if installed, else numpy) when this module
+    is imported sets the process default, :func:`element_kernel` chooses inside a block (the
+    sweep evaluates its designs inside ``element_kernel("auto")``).
 """
 
 from __future__ import annotations
 
+import os
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
@@ -32,11 +47,78 @@ from .elements import (
 if TYPE_CHECKING:
     import scipy.sparse as sp
 
-__all__ = ["BarHingeStructure", "StructureError"]
+__all__ = ["KERNELS", "BarHingeStructure", "StructureError", "element_kernel", "kernel_in_use"]
+
+#: The element kernels (see the module docstring).
+KERNELS = ("numpy", "numba")
 
 
 class StructureError(ValueError):
     """Inconsistent structure definition."""
+
+
+def _resolve_kernel(name: str, origin: str) -> str:
+    """``"numpy"`` or ``"numba"`` for a requested kernel (``"auto"``: numba if installed)."""
+    if name == "auto":
+        from importlib.util import find_spec
+
+        return "numba" if find_spec("numba") is not None else "numpy"
+    if name not in KERNELS:
+        raise ValueError(f"{origin} must be 'numpy', 'numba' or 'auto', got {name!r}")
+    if name == "numba":
+        from importlib.util import find_spec
+
+        if find_spec("numba") is None:
+            raise ValueError(
+                f"{origin} = 'numba' needs numba (pip install 'kresling[fast]'); "
+                "use 'numpy' or 'auto'"
+            )
+    return name
+
+
+#: The element kernel in use, last entry (see :func:`element_kernel`); the process default
+#: from ``KRESLING_KERNEL`` when this module is imported, else numpy.
+_KERNEL = [_resolve_kernel(os.environ.get("KRESLING_KERNEL", "numpy"), "KRESLING_KERNEL")]
+_COMPILED: list = []
+
+
+def kernel_in_use() -> str:
+    """The element kernel of the assembly now: ``"numpy"`` or ``"numba"``."""
+    return _KERNEL[-1]
+
+
+@contextmanager
+def element_kernel(kernel: str) -> Iterator[str]:
+    """Assemble with the ``"numpy"`` or the ``"numba"`` (compiled) element kernel in the block.
+
+    ``"auto"``: numba if it is installed, else numpy.  Yields the kernel chosen.  The
+    compiled kernel is imported (and, the first time in a checkout, compiled: 2-4 s) on
+    entering the block, so that no solve inside it pays for that.  Outside the block the
+    process default holds (``KRESLING_KERNEL`` at import, else numpy).
+
+    Raises
+    ------
+    ValueError
+        For another name, or ``"numba"`` without numba installed.
+    """
+    name = _resolve_kernel(kernel, "kernel")
+    if name == "numba":
+        _compiled_assemble()
+    _KERNEL.append(name)
+    try:
+        yield name
+    finally:
+        _KERNEL.pop()
+
+
+def _compiled_assemble():
+    """The compiled assembly (imports numba and loads or compiles the kernel once)."""
+    if not _COMPILED:
+        from ._compiled import assemble, load
+
+        load()
+        _COMPILED.append(assemble)
+    return _COMPILED[0]
 
 
 @dataclass(frozen=True, eq=False)
@@ -118,6 +200,7 @@ class BarHingeStructure:
             )
         set_(self, "rest_length", rest_length)
         set_(self, "hinge_length", hinge_length)
+        set_(self, "_hinge_rotational_stiffness", kh * hinge_length)  # k L [N m/rad]
         set_(self, "_assembly", _AssemblyPattern.build(n, bars, hinges))
 
     # ------------------------------------------------------------------ sizes
@@ -184,17 +267,39 @@ class BarHingeStructure:
                 minlength=self.n_dofs,
             )
             return force, None
-        force, data = self._force_and_element_stiffness(x)
+        n = self.n_dofs
         if dense:
-            n = self.n_dofs
-            Kd = np.bincount(pat.dense_index, weights=data, minlength=n * n).reshape(n, n)
-            return force, Kd
+            force, Kd = self._force_and_scatter(x, pat.dense_index, n * n)
+            return force, Kd.reshape(n, n)
         import scipy.sparse as sp
 
         csr = pat.csr()
-        values = np.bincount(csr.slot, weights=data, minlength=csr.nnz)
+        force, values = self._force_and_scatter(x, csr.slot, csr.nnz)
         K = sp.csr_matrix((values, csr.indices, csr.indptr), shape=(self.n_dofs, self.n_dofs))
         return force, K
+
+    def _force_and_scatter(
+        self, x: np.ndarray, index: np.ndarray, size: int
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Global internal force [N] and the element stiffness entries [N/m] summed into
+        ``size`` slots by ``index`` (ordered as :attr:`_AssemblyPattern.dense_index`), with
+        the kernel in use."""
+        if _KERNEL[-1] == "numba":
+            return _compiled_assemble()(
+                x,
+                self.bars,
+                self.rest_length,
+                self.axial_rigidity,
+                self.hinges,
+                self.rest_angle,
+                self._hinge_rotational_stiffness,
+                self._assembly.force_index,
+                index,
+                self.n_dofs,
+                size,
+            )
+        force, data = self._force_and_element_stiffness(x)
+        return force, np.bincount(index, weights=data, minlength=size)
 
     def _force_and_element_stiffness(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Global internal force [N] and the element stiffness entries [N/m], flat.
@@ -213,7 +318,7 @@ class BarHingeStructure:
                 x,
                 self.hinges,
                 self.rest_angle,
-                self.hinge_stiffness * self.hinge_length,
+                self._hinge_rotational_stiffness,
                 out=data[nb:],
             )
             weights = np.concatenate([fb.ravel(), fh.ravel()])
@@ -241,9 +346,8 @@ class BarHingeStructure:
         the free DOFs, scattered straight into the two blocks (the constrained rows are
         never formed).
         """
-        force, data = self._force_and_element_stiffness(self.positions(u))
         nf, npres = blocks.n_free, blocks.n_prescribed
-        out = np.bincount(blocks.index, weights=data, minlength=nf * (nf + npres) + 1)
+        force, out = self._force_and_scatter(self.positions(u), blocks.index, nf * (nf + npres) + 1)
         Kff = out[: nf * nf].reshape(nf, nf)
         Kfp = out[nf * nf : nf * (nf + npres)].reshape(nf, npres)
         return force, Kff, Kfp

@@ -33,6 +33,9 @@ THIRD_PARTY = {
     },
     "comparison": None,  # anything of the environment
 }
+#: Optional third-party packages that one module alone may import (inside the package's
+#: allowance above): numba only in the compiled kernel, imported only when it is chosen.
+OPTIONAL = {"bar_hinge._compiled": {"numba"}}
 #: Project packages each package may import.
 PROJECT = {
     "bar_hinge": {"bar_hinge"},
@@ -126,6 +129,7 @@ def _violations(path: Path, source: str | None = None) -> list[str]:
             top not in sys.stdlib_module_names
             and THIRD_PARTY[owner] is not None
             and top not in THIRD_PARTY[owner]
+            and top not in OPTIONAL.get(module, ())
         ):
             out.append(f"{where}: {owner} may not import the third-party package {top}")
     return out
@@ -135,6 +139,13 @@ def test_the_checker_resolves_relative_imports():
     imports = dict((t, n) for n, t in _imports(ROOT / "comparison" / "commands" / "bend.py"))
     assert "comparison.payloads.bend_payload" in imports
     assert "comparison.commands._common.add_design_args" in imports
+
+
+def test_numba_only_in_the_compiled_kernel():
+    assert _violations(ROOT / "bar_hinge" / "_compiled.py", "import numba\n") == []
+    found = _violations(ROOT / "bar_hinge" / "structure.py", "import numba\n")
+    assert len(found) == 1
+    assert "numba" in found[0]
 
 
 def test_the_checker_finds_a_violation():

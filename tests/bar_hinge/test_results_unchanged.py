@@ -11,7 +11,8 @@ tangent, far below the acceptance tolerance ``|r| <= 1e-9 |f| + 1e-12 max(EA)`` 
 residuals are 1e-11 .. 9e-9 of ``|f|`` on these designs).  A change of the iteration path (another
 predictor, an iteration more or less) would move the states by up to that tolerance, and the
 values here by up to about 1e-8: the test would catch it.  Both dense LAPACKs
-(:func:`bar_hinge.solvers.dense_lapack`) are checked.
+(:func:`bar_hinge.solvers.dense_lapack`) and both element kernels
+(:func:`bar_hinge.structure.element_kernel`: numpy's and the compiled one) are checked.
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ from bar_hinge.bend import three_point_bend
 from bar_hinge.design import KreslingDesign
 from bar_hinge.snap import axial_snap_through
 from bar_hinge.solvers import dense_lapack
+from bar_hinge.structure import element_kernel
 
 REL = 1e-9
 
@@ -62,21 +64,23 @@ SNAP = {
 }
 
 
+@pytest.mark.parametrize("kernel", ["numpy", "numba"])
 @pytest.mark.parametrize("backend", ["scipy", "numpy"])
 @pytest.mark.parametrize("key", sorted(BEND))
-def test_bend_values_unchanged(key, backend):
+def test_bend_values_unchanged(key, backend, kernel):
     N, lam, L0, state = key
-    with dense_lapack(backend):
+    with dense_lapack(backend), element_kernel(kernel):
         result = three_point_bend(KreslingDesign.from_mm(N, 30.0, L0, lam), state)
     got = (result.K_B_fit, result.K_B_tangent, result.K_B_secant)
     assert got == pytest.approx(BEND[key], rel=REL, abs=0.0)
 
 
+@pytest.mark.parametrize("kernel", ["numpy", "numba"])
 @pytest.mark.parametrize("backend", ["scipy", "numpy"])
 @pytest.mark.parametrize("key", sorted(SNAP))
-def test_snap_values_unchanged(key, backend):
+def test_snap_values_unchanged(key, backend, kernel):
     N, lam, L0 = key
-    with dense_lapack(backend):
+    with dense_lapack(backend), element_kernel(kernel):
         result = axial_snap_through(KreslingDesign.from_mm(N, 30.0, L0, lam))
     got = (result.F_snap, result.u_snap, result.F_min)
     assert got == pytest.approx(SNAP[key], rel=REL, abs=0.0)

@@ -1,7 +1,8 @@
 """The command line imports only what a subcommand needs (issue 16; docs/performance.md).
 
 Checked in fresh processes: ``kresling --help`` imports neither numpy nor the bar-hinge model,
-``kresling bend`` (bar-hinge) and ``kresling snap`` no scipy.
+``kresling bend`` (bar-hinge) and ``kresling snap`` no scipy and no numba (the compiled kernel
+costs 0.3-0.5 s of import per process: a single solve keeps numpy's kernel).
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ with contextlib.redirect_stdout(out):
         status = main(sys.argv[1:])
     except SystemExit as exc:  # --help
         status = exc.code
-prefixes = ("numpy", "scipy", "bar_hinge", "comparison.studies")
+prefixes = ("numpy", "scipy", "numba", "bar_hinge", "comparison.studies")
 loaded = sorted({m.split(".")[0] if not m.startswith("comparison") else m
                  for m in sys.modules if m.startswith(prefixes)})
 print(json.dumps({"status": status, "loaded": loaded}))
@@ -48,6 +49,7 @@ def test_help_imports_no_numpy_and_no_model():
     assert status == 0
     assert "numpy" not in loaded
     assert "bar_hinge" not in loaded
+    assert "numba" not in loaded
     assert not [m for m in loaded if m.startswith("comparison.studies")]
 
 
@@ -63,3 +65,4 @@ def test_bar_hinge_commands_import_no_scipy(argv):
     assert status == 0
     assert "numpy" in loaded
     assert "scipy" not in loaded
+    assert "numba" not in loaded

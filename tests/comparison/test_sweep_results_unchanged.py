@@ -4,13 +4,15 @@ Computed with the code before the speed-up (main at e97b994), the sweep defaults
 (:class:`SweepConfig`: 2 bend steps, 15 snap steps), four designs spread over the paper's grid.
 Every numeric column must agree to 1e-9 relative, the others (status, flags, iteration counts)
 exactly; ``runtime_s`` is not compared.  See tests/bar_hinge/test_results_unchanged.py for what
-1e-9 means against the solver's tolerance.
+1e-9 means against the solver's tolerance.  Both element kernels are checked (the sweep uses
+the compiled one where numba is installed).
 """
 
 from __future__ import annotations
 
 import pytest
 
+from bar_hinge.structure import element_kernel
 from comparison.studies.sweep import SweepConfig, evaluate_design
 from comparison.studies.sweep.grid import DesignPoint
 
@@ -108,11 +110,13 @@ ROWS = [
 ]
 
 
+@pytest.mark.parametrize("kernel", ["numpy", "numba"])
 @pytest.mark.parametrize("expected", ROWS, ids=lambda r: f"{r['N']}-{r['lam']}-{r['L0_mm']}")
-def test_sweep_row_unchanged(expected):
-    row = evaluate_design(
-        DesignPoint(expected["N"], expected["lam"], expected["L0_mm"]), SweepConfig()
-    )
+def test_sweep_row_unchanged(expected, kernel):
+    with element_kernel(kernel):
+        row = evaluate_design(
+            DesignPoint(expected["N"], expected["lam"], expected["L0_mm"]), SweepConfig()
+        )
     assert row.pop("runtime_s") > 0
     assert set(row) == set(expected)
     for key, value in expected.items():

@@ -160,17 +160,26 @@ def evaluate_chunk(
 ) -> list[dict[str, Any]]:
     """The rows of ``points`` by ``evaluate`` (default :func:`evaluate_design`), in order.
 
+    Evaluated with the compiled element kernel where numba is installed
+    (``element_kernel("auto")``, :mod:`bar_hinge.structure`), else with numpy's: the two
+    agree to round-off (1e-12 relative on K_B).
+
     An exception that ``evaluate`` lets through becomes an error row of its design.
     """
+    from bar_hinge.structure import element_kernel
+
     evaluate = evaluate or evaluate_design
     rows = []
-    for point in points:
-        try:
-            rows.append(evaluate(point, config))
-        except Exception as exc:  # a safety net: evaluate_design records its own errors
-            row = blank_row(point, config)
-            row.update(status="error", error=" ".join(f"{type(exc).__name__}: {exc}".split()))
-            rows.append(row)
+    # a sweep solves thousands of designs: the compiled element kernel if numba is installed
+    # (its import, 0.3-0.5 s per process, pays off after a few designs; docs/performance.md)
+    with element_kernel("auto"):
+        for point in points:
+            try:
+                rows.append(evaluate(point, config))
+            except Exception as exc:  # a safety net: evaluate_design records its own errors
+                row = blank_row(point, config)
+                row.update(status="error", error=" ".join(f"{type(exc).__name__}: {exc}".split()))
+                rows.append(row)
     return rows
 
 
