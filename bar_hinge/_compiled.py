@@ -258,3 +258,28 @@ def load() -> None:
         3,
         1,
     )
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def cho_solve(L, b):  # pragma: no cover - compiled
+    """``x`` with ``L L^T x = b``: ``L`` (n, n) lower triangular (``numpy.linalg.cholesky``),
+    ``b`` (n, k); forward and back substitution."""
+    n, k = b.shape
+    x = np.empty((n, k))
+    for c in range(k):
+        for i in range(n):
+            t = b[i, c]
+            for j in range(i):
+                t -= L[i, j] * x[j, c]
+            x[i, c] = t / L[i, i]
+        for i in range(n - 1, -1, -1):
+            t = x[i, c]
+            for j in range(i + 1, n):
+                t -= L[j, i] * x[j, c]
+            x[i, c] = t / L[i, i]
+    return x
+
+
+def load_cho_solve() -> None:
+    """Load (or compile) :func:`cho_solve` for its argument types."""
+    cho_solve(np.eye(1), np.ones((1, 1)))

@@ -246,122 +246,24 @@ def build_cells(
     nodes[: n_rings * N, 2] = np.repeat(ring_z, N)
     nodes[n_rings * N :, 2] = ring_z
 
-    is_end = np.zeros(n_rings, dtype=bool)
-    is_end[::2] = True
-    is_end[[0, -1]] = True
+    topo = _topology(
+        N, tuple(int(ch) for _, ch in cells), stiffness.polygon > 0, stiffness.mountain > 0
+    )
+    bar_value = np.array([stiffness.bar, stiffness.mountain_bar], dtype=float)
+    hinge_value = np.array([stiffness.crease, stiffness.mountain, stiffness.polygon], dtype=float)
 
-    bars, bar_cat, bar_ea = [], [], []
-    hinges, hinge_cat, hinge_k = [], [], []
-    tris, tri_cat, tri_cell = [], [], []
-
-    def add(lst, cat, val, items, code, value):
-        lst.append(items)
-        cat.append(np.full(len(items), code, dtype=np.int64))
-        val.append(np.full(len(items), value))
-
-    # polygons: sides, spokes, plate bending hinges, triangles
-    for r in range(n_rings):
-        V = ring_nodes[r]
-        C = ring_centres[r]
-        nxt, prv = np.roll(V, -1), np.roll(V, 1)
-        add(bars, bar_cat, bar_ea, np.stack([V, nxt], 1), BarCategory.POLYGON_SIDE, stiffness.bar)
-        add(
-            bars,
-            bar_cat,
-            bar_ea,
-            np.stack([np.full(N, C), V], 1),
-            BarCategory.POLYGON_SPOKE,
-            stiffness.bar,
-        )
-        if stiffness.polygon > 0:
-            add(
-                hinges,
-                hinge_cat,
-                hinge_k,
-                np.stack([prv, np.full(N, C), V, nxt], 1),
-                HingeCategory.POLYGON,
-                stiffness.polygon,
-            )
-        tris.append(np.stack([np.full(N, C), V, nxt], 1))
-        tri_cat.append(
-            np.full(
-                N,
-                TriangleCategory.END_POLYGON if is_end[r] else TriangleCategory.MIDDLE_POLYGON,
-                dtype=np.int64,
-            )
-        )
-        tri_cell.append(np.full(N, -1))
-
-    for c, (_state, ch) in enumerate(cells):
-        B, T = ring_nodes[c], ring_nodes[c + 1]
-        CB, CT = ring_centres[c], ring_centres[c + 1]
-        Bk, Bkc, Bmc = B[k], B[(k + ch) % N], B[(k - ch) % N]
-        Tk, Tkc = T[k], T[(k + ch) % N]
-        add(bars, bar_cat, bar_ea, np.stack([Bk, Tkc], 1), BarCategory.VALLEY, stiffness.bar)
-        add(
-            bars,
-            bar_cat,
-            bar_ea,
-            np.stack([Bk, Tk], 1),
-            BarCategory.MOUNTAIN,
-            stiffness.mountain_bar,
-        )
-        # valley: axis B_k - T_{k+c}, wings B_{k+c} (lower facet) and T_k (upper facet)
-        add(
-            hinges,
-            hinge_cat,
-            hinge_k,
-            np.stack([Bkc, Bk, Tkc, Tk], 1),
-            HingeCategory.VALLEY,
-            stiffness.crease,
-        )
-        if stiffness.mountain > 0:
-            # mountain: axis B_k - T_k, wings T_{k+c} and B_{k-c}
-            add(
-                hinges,
-                hinge_cat,
-                hinge_k,
-                np.stack([Tkc, Bk, Tk, Bmc], 1),
-                HingeCategory.MOUNTAIN,
-                stiffness.mountain,
-            )
-        # facet-polygon creases along the bottom and top polygon sides
-        add(
-            hinges,
-            hinge_cat,
-            hinge_k,
-            np.stack([Tkc, Bk, Bkc, np.full(N, CB)], 1),
-            HingeCategory.FACET_POLYGON,
-            stiffness.crease,
-        )
-        add(
-            hinges,
-            hinge_cat,
-            hinge_k,
-            np.stack([Bk, Tkc, Tk, np.full(N, CT)], 1),
-            HingeCategory.FACET_POLYGON,
-            stiffness.crease,
-        )
-        tris.append(np.stack([Bk, Bkc, Tkc], 1))
-        tris.append(np.stack([Bk, Tkc, Tk], 1))
-        tri_cat.append(np.full(2 * N, TriangleCategory.FACET, dtype=np.int64))
-        tri_cell.append(np.full(2 * N, c))
-
-    def cat(parts, dtype=float):
-        return np.concatenate(parts).astype(dtype)
-
-    hinge_array = cat(hinges, np.int64).reshape(-1, 4)
+    hinge_array = topo.hinges.copy()
     # orient every hinge so that its rest angle is the one inside the cell, <= pi
     reflex = dihedral_angle(nodes, hinge_array) > np.pi + 1e-12
     hinge_array[reflex] = hinge_array[reflex][:, [0, 2, 1, 3]]
     structure = BarHingeStructure(
         nodes=nodes,
-        bars=cat(bars, np.int64),
-        axial_rigidity=cat(bar_ea),
+        bars=topo.bars.copy(),
+        axial_rigidity=bar_value[topo.bar_value],
         hinges=hinge_array,
-        hinge_stiffness=cat(hinge_k),
-        bar_category=cat(bar_cat, np.int64),
-        hinge_category=cat(hinge_cat, np.int64),
+        hinge_stiffness=hinge_value[topo.hinge_value],
+        bar_category=topo.bar_category.copy(),
+        hinge_category=topo.hinge_category.copy(),
         category_names={"bar": BAR_CATEGORIES, "hinge": HINGE_CATEGORIES},
     )
     return KreslingAssembly(
@@ -373,9 +275,167 @@ def build_cells(
         ring_centres=ring_centres,
         ring_z=ring_z,
         ring_offset=ring_offset,
-        triangles=cat(tris, np.int64).reshape(-1, 3),
-        triangle_category=cat(tri_cat, np.int64),
-        triangle_cell=cat(tri_cell, np.int64),
+        triangles=topo.triangles.copy(),
+        triangle_category=topo.triangle_category.copy(),
+        triangle_cell=topo.triangle_cell.copy(),
+    )
+
+
+@dataclass(frozen=True)
+class _Topology:
+    """The index arrays of a stack of cells (they depend on ``N``, the chiralities and which
+    hinge kinds exist, not on the geometry or the stiffness values): bars and hinges with
+    their categories and value codes (bars: 0 ``stiffness.bar``, 1 ``stiffness.mountain_bar``;
+    hinges: 0 crease, 1 mountain, 2 polygon), triangles.  Built once per key and shared
+    (read-only; :func:`build_cells` copies what it hands out)."""
+
+    bars: np.ndarray
+    bar_category: np.ndarray
+    bar_value: np.ndarray
+    hinges: np.ndarray
+    hinge_category: np.ndarray
+    hinge_value: np.ndarray
+    triangles: np.ndarray
+    triangle_category: np.ndarray
+    triangle_cell: np.ndarray
+
+
+_TOPOLOGIES: dict[tuple, _Topology] = {}
+
+
+def _topology(N: int, chiralities: tuple[int, ...], polygon: bool, mountain: bool) -> _Topology:
+    key = (N, chiralities, polygon, mountain)
+    topo = _TOPOLOGIES.get(key)
+    if topo is None:
+        if len(_TOPOLOGIES) >= 64:
+            _TOPOLOGIES.pop(next(iter(_TOPOLOGIES)))
+        topo = _TOPOLOGIES[key] = _build_topology(N, chiralities, polygon, mountain)
+    return topo
+
+
+def _build_topology(
+    N: int, chiralities: tuple[int, ...], polygon: bool, mountain: bool
+) -> _Topology:
+    n_rings = len(chiralities) + 1
+    k = np.arange(N)
+    ring_nodes = np.arange(n_rings * N).reshape(n_rings, N)
+    ring_centres = n_rings * N + np.arange(n_rings)
+    is_end = np.zeros(n_rings, dtype=bool)
+    is_end[::2] = True
+    is_end[[0, -1]] = True
+
+    bars, bar_cat, bar_code = [], [], []
+    hinges, hinge_cat, hinge_code = [], [], []
+    tris, tri_cat, tri_cell = [], [], []
+
+    def add(lst, cat, val, items, code, value):
+        lst.append(items)
+        cat.append(np.full(len(items), code, dtype=np.int64))
+        val.append(np.full(len(items), value, dtype=np.int64))
+
+    # polygons: sides, spokes, plate bending hinges, triangles
+    for r in range(n_rings):
+        V = ring_nodes[r]
+        C = ring_centres[r]
+        nxt, prv = np.roll(V, -1), np.roll(V, 1)
+        add(bars, bar_cat, bar_code, np.stack([V, nxt], 1), BarCategory.POLYGON_SIDE, 0)
+        add(
+            bars,
+            bar_cat,
+            bar_code,
+            np.stack([np.full(N, C), V], 1),
+            BarCategory.POLYGON_SPOKE,
+            0,
+        )
+        if polygon:
+            add(
+                hinges,
+                hinge_cat,
+                hinge_code,
+                np.stack([prv, np.full(N, C), V, nxt], 1),
+                HingeCategory.POLYGON,
+                2,
+            )
+        tris.append(np.stack([np.full(N, C), V, nxt], 1))
+        tri_cat.append(
+            np.full(
+                N,
+                TriangleCategory.END_POLYGON if is_end[r] else TriangleCategory.MIDDLE_POLYGON,
+                dtype=np.int64,
+            )
+        )
+        tri_cell.append(np.full(N, -1))
+
+    for c, ch in enumerate(chiralities):
+        B, T = ring_nodes[c], ring_nodes[c + 1]
+        CB, CT = ring_centres[c], ring_centres[c + 1]
+        Bk, Bkc, Bmc = B[k], B[(k + ch) % N], B[(k - ch) % N]
+        Tk, Tkc = T[k], T[(k + ch) % N]
+        add(bars, bar_cat, bar_code, np.stack([Bk, Tkc], 1), BarCategory.VALLEY, 0)
+        add(
+            bars,
+            bar_cat,
+            bar_code,
+            np.stack([Bk, Tk], 1),
+            BarCategory.MOUNTAIN,
+            1,
+        )
+        # valley: axis B_k - T_{k+c}, wings B_{k+c} (lower facet) and T_k (upper facet)
+        add(
+            hinges,
+            hinge_cat,
+            hinge_code,
+            np.stack([Bkc, Bk, Tkc, Tk], 1),
+            HingeCategory.VALLEY,
+            0,
+        )
+        if mountain:
+            # mountain: axis B_k - T_k, wings T_{k+c} and B_{k-c}
+            add(
+                hinges,
+                hinge_cat,
+                hinge_code,
+                np.stack([Tkc, Bk, Tk, Bmc], 1),
+                HingeCategory.MOUNTAIN,
+                1,
+            )
+        # facet-polygon creases along the bottom and top polygon sides
+        add(
+            hinges,
+            hinge_cat,
+            hinge_code,
+            np.stack([Tkc, Bk, Bkc, np.full(N, CB)], 1),
+            HingeCategory.FACET_POLYGON,
+            0,
+        )
+        add(
+            hinges,
+            hinge_cat,
+            hinge_code,
+            np.stack([Bk, Tkc, Tk, np.full(N, CT)], 1),
+            HingeCategory.FACET_POLYGON,
+            0,
+        )
+        tris.append(np.stack([Bk, Bkc, Tkc], 1))
+        tris.append(np.stack([Bk, Tkc, Tk], 1))
+        tri_cat.append(np.full(2 * N, TriangleCategory.FACET, dtype=np.int64))
+        tri_cell.append(np.full(2 * N, c))
+
+    def cat(parts):
+        out = np.concatenate(parts).astype(np.int64)
+        out.flags.writeable = False
+        return out
+
+    return _Topology(
+        bars=cat(bars).reshape(-1, 2),
+        bar_category=cat(bar_cat),
+        bar_value=cat(bar_code),
+        hinges=cat(hinges).reshape(-1, 4),
+        hinge_category=cat(hinge_cat),
+        hinge_value=cat(hinge_code),
+        triangles=cat(tris).reshape(-1, 3),
+        triangle_category=cat(tri_cat),
+        triangle_cell=cat(tri_cell),
     )
 
 

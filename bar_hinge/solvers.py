@@ -36,7 +36,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .structure import BarHingeStructure
+from .structure import BarHingeStructure, _compiled_cho_solve, kernel_in_use
 
 __all__ = [
     "BoundaryConditions",
@@ -175,13 +175,23 @@ class _System:
     its dense matrix), a CSR matrix above.
     """
 
-    def __init__(self, structure: BarHingeStructure, free: np.ndarray, pres: np.ndarray) -> None:
+    def __init__(
+        self,
+        structure: BarHingeStructure,
+        free: np.ndarray,
+        pres: np.ndarray,
+        records_stability: bool = False,
+    ) -> None:
         self.structure = structure
         self.free = free
         self.pres = pres
         self.dense = len(free) <= DENSE_LIMIT
         own = type(structure).force_and_stiffness is BarHingeStructure.force_and_stiffness
         self.blocks = structure._blocks(free, pres) if self.dense and own else None
+        # with the compiled kernel and numpy's LAPACK, a path that records its stability
+        # factorizes by Cholesky and solves with the compiled substitution: one factorization
+        # serves the stability record and the next predictor (see _factor)
+        self.cholesky = records_stability and kernel_in_use() == "numba"
         self._cached = None
 
     def assemble(self, u: np.ndarray):
@@ -210,7 +220,7 @@ class _System:
         a sparse tangent (not checked)."""
         if not self.dense:
             return None
-        if _BACKEND[-1] == "numpy":
+        if _BACKEND[-1] == "numpy" and not self.cholesky:
             Kff = K[0]
             if Kff.size == 0:
                 return True
@@ -236,6 +246,8 @@ class _System:
                 solve, pd = splu(K[self.free][:, self.free].tocsc()).solve, None
             elif K[0].size == 0:  # every DOF constrained
                 solve, pd = (lambda b: np.zeros(np.shape(b))), True
+            elif _BACKEND[-1] == "numpy" and self.cholesky:
+                solve, pd = _cholesky_factor(K[0])
             elif _BACKEND[-1] == "numpy":
                 Kff = K[0]
                 solve, pd = (lambda b: np.linalg.solve(Kff, b)), None
@@ -298,6 +310,26 @@ def _scipy_factor(Kff: np.ndarray):
         raise np.linalg.LinAlgError("singular")
     getrs = _LAPACK["getrs"]
     return (lambda b: getrs(lu, piv, b)[0]), False
+
+
+def _cholesky_factor(Kff: np.ndarray):
+    """``(solve, positive_definite)`` of ``K_ff`` by numpy's Cholesky and the compiled
+    substitution (:func:`bar_hinge._compiled.cho_solve`); numpy's LU solve where ``K_ff`` is
+    not positive definite (or not finite: then the solve's result is refused)."""
+    if np.all(np.isfinite(Kff)):
+        try:
+            L = np.linalg.cholesky(Kff)
+        except np.linalg.LinAlgError:
+            pass
+        else:
+            cho_solve = _compiled_cho_solve()
+
+            def solve(b: np.ndarray) -> np.ndarray:
+                b = np.asarray(b, dtype=float)
+                return cho_solve(L, b.reshape(len(b), -1)).reshape(b.shape)
+
+            return solve, True
+    return (lambda b: np.linalg.solve(Kff, b)), False
 
 
 def load_dense_lapack() -> None:
@@ -385,7 +417,7 @@ def solve_displacement_control(
     n = structure.n_dofs
     free = bc.free(n)
     pres = bc.prescribed
-    system = _System(structure, free, pres)
+    system = _System(structure, free, pres, records_stability=True)
     f_ext_ref = np.zeros(n) if bc.load is None else np.asarray(bc.load, dtype=float)
     u = np.zeros(n) if u0 is None else np.array(u0, dtype=float)
     f, K = system.assemble(u)

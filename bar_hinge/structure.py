@@ -111,13 +111,20 @@ def element_kernel(kernel: str) -> Iterator[str]:
         _KERNEL.pop()
 
 
+def _compiled_cho_solve():
+    """The compiled Cholesky solve ``(L, b) -> x`` of :mod:`bar_hinge._compiled`."""
+    _compiled_assemble()
+    return _COMPILED[1]
+
+
 def _compiled_assemble():
     """The compiled assembly (imports numba and loads or compiles the kernel once)."""
     if not _COMPILED:
-        from ._compiled import assemble, load
+        from ._compiled import assemble, cho_solve, load, load_cho_solve
 
         load()
-        _COMPILED.append(assemble)
+        load_cho_solve()
+        _COMPILED.extend((assemble, cho_solve))
     return _COMPILED[0]
 
 
