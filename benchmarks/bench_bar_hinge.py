@@ -3,7 +3,10 @@
 Aims (issue 16; docs/performance.md): both K_B of one design (default steps) <= 10 ms
 in-process, the snap path <= 25 ms, ``kresling bend ... --json`` in a fresh process <= 0.3 s
 wall.  Prints the best wall time over repeats (the least disturbed by other load on the
-shared machine) and the ratio to each aim; never asserts.
+shared machine) and the ratio to each aim; never asserts.  The in-process figures are given
+for each element kernel of the tree (``numpy``, and ``numba`` where the tree has the compiled
+kernel and numba is installed: ``bar_hinge.structure.element_kernel``); the fresh process
+uses the command line's default (numpy's kernel).
 
     python benchmarks/bench_bar_hinge.py [--repeats 7]
     python benchmarks/bench_bar_hinge.py --against OTHER_TREE [--rounds 3]
@@ -80,50 +83,82 @@ def _process_time(argv: list[str], repeats: int) -> tuple[float, float]:
     return min(wall), min(cpu)
 
 
-def measure(repeats: int) -> dict:
-    """Every figure of this benchmark in this process and its children [s]."""
+def _kernels() -> list[str]:
+    """The element kernels this tree has (``numpy`` only before the compiled kernel)."""
+    try:
+        from bar_hinge.structure import element_kernel
+    except ImportError:
+        return ["numpy"]
+    from importlib.util import find_spec
+
+    del element_kernel
+    return ["numpy", "numba"] if find_spec("numba") is not None else ["numpy"]
+
+
+def _designs(repeats: int, kernel: str) -> dict:
+    """Both K_B and the snap path of the Table designs with one element kernel [s]."""
+    from contextlib import nullcontext
+
     from bar_hinge.bend import three_point_bend
     from bar_hinge.design import KreslingDesign
     from bar_hinge.snap import axial_snap_through
 
-    out: dict = {"designs": {}}
-    for N, lam, L0 in TABLE:
-        d = KreslingDesign.from_mm(N, 30.0, L0, lam)
-        t_bend, c_bend = _best_time(
-            lambda d=d: (three_point_bend(d, 0), three_point_bend(d, 1)), repeats
-        )
-        iterations = three_point_bend(d, 0).iterations + three_point_bend(d, 1).iterations
-        snap = axial_snap_through(d)
-        t_snap, c_snap = _best_time(lambda d=d: axial_snap_through(d), repeats)
-        out["designs"][f"({N}, {lam}, {L0:g})"] = {
-            "bend_s": t_bend,
-            "bend_cpu_s": c_bend,
-            "bend_iterations": iterations,
-            "snap_s": t_snap,
-            "snap_cpu_s": c_snap,
-            "snap_steps": snap.steps,
-            "snap_iterations": snap.iterations,
-        }
+    if kernel == "numpy" and _kernels() == ["numpy"]:
+        context = nullcontext()  # a tree without the switch: its only kernel
+    else:
+        from bar_hinge.structure import element_kernel
+
+        context = element_kernel(kernel)  # loads (or compiles) the kernel before the clock
+    out: dict = {}
+    with context:
+        for N, lam, L0 in TABLE:
+            d = KreslingDesign.from_mm(N, 30.0, L0, lam)
+            t_bend, c_bend = _best_time(
+                lambda d=d: (three_point_bend(d, 0), three_point_bend(d, 1)), repeats
+            )
+            iterations = three_point_bend(d, 0).iterations + three_point_bend(d, 1).iterations
+            snap = axial_snap_through(d)
+            t_snap, c_snap = _best_time(lambda d=d: axial_snap_through(d), repeats)
+            out[f"({N}, {lam}, {L0:g})"] = {
+                "bend_s": t_bend,
+                "bend_cpu_s": c_bend,
+                "bend_iterations": iterations,
+                "snap_s": t_snap,
+                "snap_cpu_s": c_snap,
+                "snap_steps": snap.steps,
+                "snap_iterations": snap.iterations,
+            }
+    return out
+
+
+def measure(repeats: int) -> dict:
+    """Every figure of this benchmark in this process and its children [s].
+
+    ``designs``: the default kernel (numpy's); ``kernels``: every kernel of the tree.
+    """
+    kernels = {k: _designs(repeats, k) for k in _kernels()}
+    out: dict = {"designs": kernels["numpy"], "kernels": kernels}
     out["cli_bend_s"], out["cli_bend_cpu_s"] = _process_time(CLI_BEND, repeats)
     out["cli_help_s"], out["cli_help_cpu_s"] = _process_time(["--help"], repeats)
     return out
 
 
 def _print_one(m: dict) -> None:
-    print(
-        f"{'design':>16} {'both K_B [ms]':>14} {'CPU [ms]':>9} {'/ 10 ms':>8} {'its':>4} "
-        f"{'ms/it':>6} {'snap [ms]':>10} {'CPU [ms]':>9} {'/ 25 ms':>8} {'steps':>6} "
-        f"{'its':>4} {'ms/it':>6}"
-    )
-    for label, r in m["designs"].items():
+    for kernel, designs in m.get("kernels", {"numpy": m["designs"]}).items():
         print(
-            f"{label:>16} {1e3 * r['bend_s']:14.1f} {1e3 * r['bend_cpu_s']:9.1f} "
-            f"{r['bend_s'] / AIM_BEND_S:8.2f} "
-            f"{r['bend_iterations']:4d} {1e3 * r['bend_s'] / r['bend_iterations']:6.2f} "
-            f"{1e3 * r['snap_s']:10.1f} {1e3 * r['snap_cpu_s']:9.1f} "
-            f"{r['snap_s'] / AIM_SNAP_S:8.2f} {r['snap_steps']:6d} "
-            f"{r['snap_iterations']:4d} {1e3 * r['snap_s'] / r['snap_iterations']:6.2f}"
+            f"{kernel + ' kernel':>16} {'both K_B [ms]':>14} {'CPU [ms]':>9} {'/ 10 ms':>8} "
+            f"{'its':>4} {'ms/it':>6} {'snap [ms]':>10} {'CPU [ms]':>9} {'/ 25 ms':>8} "
+            f"{'steps':>6} {'its':>4} {'ms/it':>6}"
         )
+        for label, r in designs.items():
+            print(
+                f"{label:>16} {1e3 * r['bend_s']:14.1f} {1e3 * r['bend_cpu_s']:9.1f} "
+                f"{r['bend_s'] / AIM_BEND_S:8.2f} "
+                f"{r['bend_iterations']:4d} {1e3 * r['bend_s'] / r['bend_iterations']:6.2f} "
+                f"{1e3 * r['snap_s']:10.1f} {1e3 * r['snap_cpu_s']:9.1f} "
+                f"{r['snap_s'] / AIM_SNAP_S:8.2f} {r['snap_steps']:6d} "
+                f"{r['snap_iterations']:4d} {1e3 * r['snap_s'] / r['snap_iterations']:6.2f}"
+            )
     print(
         f"fresh process: kresling {' '.join(CLI_BEND)}: {m['cli_bend_s']:.3f} s wall, "
         f"{m['cli_bend_cpu_s']:.3f} s CPU (wall / {AIM_CLI_S} s aim: "
@@ -132,8 +167,32 @@ def _print_one(m: dict) -> None:
     )
 
 
+_TIMES = ("bend_s", "bend_cpu_s", "snap_s", "snap_cpu_s")
+
+
+def _best_of(ms: list[dict]) -> dict:
+    """The best figure of each item over the rounds ``ms``, by kernel."""
+    kernels = ms[0].get("kernels", {"numpy": ms[0]["designs"]})
+    b: dict = {"kernels": {}}
+    for kernel, designs in kernels.items():
+        b["kernels"][kernel] = {}
+        for label, first in designs.items():
+            rows = [m.get("kernels", {"numpy": m["designs"]})[kernel][label] for m in ms]
+            b["kernels"][kernel][label] = {
+                **first,
+                **{k: min(r[k] for r in rows) for k in _TIMES},
+            }
+    for k in ("cli_bend_s", "cli_bend_cpu_s", "cli_help_s", "cli_help_cpu_s"):
+        b[k] = min(m[k] for m in ms)
+    return b
+
+
 def _against(other: Path, rounds: int, repeats: int) -> None:
-    """Time ``other`` and this tree alternately in fresh processes; print old, new, ratio."""
+    """Time ``other`` and this tree alternately in fresh processes; print old, new, ratio.
+
+    "old" is the other tree with its default kernel (numpy's); "new" this tree with each of
+    its kernels.
+    """
     runs: dict[str, list[dict]] = {"old": [], "new": []}
     for _ in range(rounds):
         for key, tree in (("old", other), ("new", THIS_TREE)):
@@ -147,47 +206,36 @@ def _against(other: Path, rounds: int, repeats: int) -> None:
                 cwd=tree,
             )
             runs[key].append(json.loads(proc.stdout))
-    best = {}
-    for key, ms in runs.items():
-        b = {"designs": {}}
-        for label in ms[0]["designs"]:
-            rows = [m["designs"][label] for m in ms]
-            b["designs"][label] = {
-                **rows[0],
-                **{
-                    k: min(r[k] for r in rows)
-                    for k in ("bend_s", "bend_cpu_s", "snap_s", "snap_cpu_s")
-                },
-            }
-        for k in ("cli_bend_s", "cli_bend_cpu_s", "cli_help_s", "cli_help_cpu_s"):
-            b[k] = min(m[k] for m in ms)
-        best[key] = b
+    best = {key: _best_of(ms) for key, ms in runs.items()}
+    old = best["old"]["kernels"]["numpy"]
     print(f"old = {other}, new = {THIS_TREE}; best of {rounds} rounds x {repeats} repeats")
     print(f"load average after the runs: {os.getloadavg()[0]:.2f}")
-    for clock, suffix in (("wall", "_s"), ("CPU", "_cpu_s")):
-        print(
-            f"{clock + ' [ms]':>16} {'both K_B old':>12} {'new':>7} {'new/old':>8} {'new/aim':>8}"
-            f" {'snap old':>9} {'new':>7} {'new/old':>8} {'new/aim':>8} {'its old/new':>12}"
-        )
-        for label, old in best["old"]["designs"].items():
-            new = best["new"]["designs"][label]
-            ob, nb = old["bend" + suffix], new["bend" + suffix]
-            os_, ns = old["snap" + suffix], new["snap" + suffix]
+    for kernel, designs in best["new"]["kernels"].items():
+        for clock, suffix in (("wall", "_s"), ("CPU", "_cpu_s")):
             print(
-                f"{label:>16} {1e3 * ob:12.1f} {1e3 * nb:7.1f} {nb / ob:8.2f} "
-                f"{nb / AIM_BEND_S:8.2f} {1e3 * os_:9.1f} {1e3 * ns:7.1f} {ns / os_:8.2f} "
-                f"{ns / AIM_SNAP_S:8.2f} {old['bend_iterations'] + old['snap_iterations']:5d}/"
-                f"{new['bend_iterations'] + new['snap_iterations']:d}"
+                f"{clock + ' [ms], new ' + kernel:>22} {'both K_B old':>12} {'new':>7} "
+                f"{'new/old':>8} {'new/aim':>8} {'snap old':>9} {'new':>7} {'new/old':>8} "
+                f"{'new/aim':>8} {'its old/new':>12}"
             )
+            for label, o in old.items():
+                n = designs[label]
+                ob, nb = o["bend" + suffix], n["bend" + suffix]
+                os_, ns = o["snap" + suffix], n["snap" + suffix]
+                print(
+                    f"{label:>22} {1e3 * ob:12.1f} {1e3 * nb:7.1f} {nb / ob:8.2f} "
+                    f"{nb / AIM_BEND_S:8.2f} {1e3 * os_:9.1f} {1e3 * ns:7.1f} {ns / os_:8.2f} "
+                    f"{ns / AIM_SNAP_S:8.2f} {o['bend_iterations'] + o['snap_iterations']:7d}/"
+                    f"{n['bend_iterations'] + n['snap_iterations']:d}"
+                )
     for key, label in (
         ("cli_bend_s", "fresh kresling bend --json, wall"),
         ("cli_bend_cpu_s", "CPU"),
         ("cli_help_s", "kresling --help, wall"),
         ("cli_help_cpu_s", "CPU"),
     ):
-        old, new = best["old"][key], best["new"][key]
-        aim = f", new/aim {new / AIM_CLI_S:.2f}" if key.startswith("cli_bend") else ""
-        print(f"{label:>33}: old {old:.3f} s, new {new:.3f} s, new/old {new / old:.2f}{aim}")
+        o, n = best["old"][key], best["new"][key]
+        aim = f", new/aim {n / AIM_CLI_S:.2f}" if key.startswith("cli_bend") else ""
+        print(f"{label:>33}: old {o:.3f} s, new {n:.3f} s, new/old {n / o:.2f}{aim}")
 
 
 def main() -> None:
