@@ -111,3 +111,26 @@ def test_numpy_lapack_reports_a_singular_structure_and_restores():
     assert len(solvers._BACKEND) == 1
     with pytest.raises(ValueError, match="backend"), dense_lapack("lapack"):
         pass
+
+
+def test_the_topology_cache_hands_out_copies():
+    from bar_hinge.kresling import KreslingStiffness
+
+    first = build_assembly(DESIGN, [1, 0])
+    reference = {
+        name: getattr(first.structure, name).copy()
+        for name in ("bars", "hinges", "bar_category", "hinge_category")
+    }
+    triangles = first.triangles.copy()
+    for name in reference:
+        getattr(first.structure, name)[:] = -7  # a user editing the arrays of one build
+    first.triangles[:] = -7
+    second = build_assembly(DESIGN, [1, 0])
+    for name, value in reference.items():
+        np.testing.assert_array_equal(getattr(second.structure, name), value)
+    np.testing.assert_array_equal(second.triangles, triangles)
+    # another stiffness with the same hinge kinds shares the topology, not the values
+    soft = build_assembly(DESIGN, [1, 0], KreslingStiffness(crease=0.01))
+    np.testing.assert_array_equal(soft.structure.hinges, second.structure.hinges)
+    ratio = soft.structure.hinge_stiffness / second.structure.hinge_stiffness
+    np.testing.assert_allclose(ratio, 0.01 / 0.047, rtol=1e-15)
