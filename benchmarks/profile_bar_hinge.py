@@ -15,6 +15,13 @@ For the design (10, 0.9, 15) at state (0) (the Table's largest system: 165 DOFs,
   the rest (Python overhead: predictor, residual norms, checks, path bookkeeping, the
   assembly build and K_B) as the difference.
 
+* ``... (numba)``: the same with the compiled element kernel (``element_kernel("numba")``)
+  where the tree has it, and its Cholesky substitution;
+* the breakdown of one bend inside the solver, per kernel: the CPU time of every call of
+  ``_System.assemble`` (assembly), of ``_System.solve`` and ``_System.positive_definite``
+  (factorization and solves, the stability record included) and the rest (predictor,
+  residuals, checks, bookkeeping, building the module, K_B), best of ``--repeats // 10`` bends.
+
 ``--cprofile`` also prints the 15 most expensive functions of 20 bends.  Uses the public
 API (and the private kernels when present), so any version can be profiled by setting
 ``PYTHONPATH`` to its tree.
@@ -43,6 +50,71 @@ def _best(fn, repeats: int) -> float:
         t0 = time.process_time()
         fn()
         best = min(best, time.process_time() - t0)
+    return best
+
+
+def _kernels() -> list[str]:
+    try:
+        from bar_hinge.structure import element_kernel
+    except ImportError:
+        return ["numpy"]
+    from importlib.util import find_spec
+
+    del element_kernel
+    return ["numpy", "numba"] if find_spec("numba") is not None else ["numpy"]
+
+
+def _kernel(name: str):
+    from contextlib import nullcontext
+
+    if _kernels() == ["numpy"]:
+        return nullcontext()
+    from bar_hinge.structure import element_kernel
+
+    return element_kernel(name)
+
+
+def _breakdown(bend, repeats: int) -> dict:
+    """CPU time of one bend by part [s], the best bend of ``repeats`` (see the docstring)."""
+    from bar_hinge import solvers
+
+    spent = {"assembly": 0.0, "factorization and solves": 0.0}
+    counts = {"assembly": 0, "factorization and solves": 0}
+    originals = {}
+
+    def timed(name, part):
+        original = getattr(solvers._System, name)
+        originals[name] = original
+
+        def wrapper(self, *args, **kwargs):
+            t0 = time.process_time()
+            try:
+                return original(self, *args, **kwargs)
+            finally:
+                spent[part] += time.process_time() - t0
+                counts[part] += 1
+
+        setattr(solvers._System, name, wrapper)
+
+    timed("assemble", "assembly")
+    timed("solve", "factorization and solves")
+    timed("positive_definite", "factorization and solves")
+    best = None
+    try:
+        bend()
+        for _ in range(repeats):
+            for k in spent:
+                spent[k] = 0.0
+                counts[k] = 0
+            t0 = time.process_time()
+            bend()
+            total = time.process_time() - t0
+            if best is None or total < best["total"]:
+                best = {"total": total, **dict(spent), "counts": dict(counts)}
+    finally:
+        for name, original in originals.items():
+            setattr(solvers._System, name, original)
+    best["rest"] = best["total"] - best["assembly"] - best["factorization and solves"]
     return best
 
 
@@ -117,6 +189,14 @@ def main() -> None:
                 _best(lambda: elements._hinge_force_stiffness(x, s.hinges, s.rest_angle, kl), R),
             )
         )
+    if "numba" in _kernels():
+        with _kernel("numba"):
+            rows.append(
+                (
+                    "assembly (blocks, numba)",
+                    _best(lambda: s._force_and_blocks(u, blocks), R),
+                )
+            )
     Kff = dense()
     b = np.ones(len(free))
     potrf, potrs = sla.lapack.get_lapack_funcs(("potrf", "potrs"), (Kff,))
@@ -127,19 +207,46 @@ def main() -> None:
     rows.append(("scipy potrs (solve)", _best(lambda: potrs(chol, b, lower=1), R)))
     rows.append(("numpy cholesky", _best(lambda: np.linalg.cholesky(Kff), R)))
     rows.append(("numpy solve (LU + solve)", _best(lambda: np.linalg.solve(Kff, b), R)))
+    if "numba" in _kernels():
+        from bar_hinge.structure import _compiled_cho_solve
+
+        with _kernel("numba"):
+            cho = _compiled_cho_solve()
+        L = np.linalg.cholesky(Kff)
+        b2 = b.reshape(-1, 1)
+        rows.append(("compiled Cholesky substitution", _best(lambda: cho(L, b2), R)))
     n_bend = max(5, R // 20)
-    t_bend = _best(lambda: three_point_bend(d, 0), n_bend)
     its = result.iterations
+    bends = {}
+    for kernel in _kernels():
+        with _kernel(kernel):
+            bends[kernel] = (
+                _best(lambda: three_point_bend(d, 0), n_bend),
+                _breakdown(lambda: three_point_bend(d, 0), max(5, R // 10)),
+            )
     print(
         f"design (10, 0.9, 15) state 0: {s.n_dofs} DOFs, {len(free)} free, {len(s.bars)} bars, "
         f"{len(s.hinges)} hinges; load average {os.getloadavg()[0]:.2f}"
     )
     for name, t in rows:
         print(f"  {name:32s} {1e3 * t:8.3f} ms")
-    print(
-        f"  {'bend (4 steps, ' + str(its) + ' iterations)':32s} {1e3 * t_bend:8.3f} ms, "
-        f"{1e3 * t_bend / its:.3f} ms per iteration"
-    )
+    for kernel, (t_bend, parts) in bends.items():
+        print(
+            f"  {'bend (4 steps, ' + str(its) + ' iterations), ' + kernel:32s} "
+            f"{1e3 * t_bend:8.3f} ms, {1e3 * t_bend / its:.3f} ms per iteration"
+        )
+        print(
+            f"    inside the solver ({kernel}), best of {max(5, R // 10)} bends, CPU: total "
+            f"{1e3 * parts['total']:.2f} ms"
+        )
+        for part in ("assembly", "factorization and solves", "rest"):
+            n = parts["counts"].get(part)
+            calls = f", {n} calls, {1e3 * parts[part] / n:.3f} ms each" if n else ""
+            print(
+                f"      {part:26s} {1e3 * parts[part]:7.2f} ms "
+                f"({100 * parts[part] / parts['total']:4.1f} %){calls}; "
+                f"{1e3 * parts[part] / its:.3f} ms per iteration"
+            )
     if args.cprofile:
         import cProfile
         import pstats
