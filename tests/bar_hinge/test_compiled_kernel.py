@@ -10,7 +10,8 @@
   differ by as much, up to 3.4e-12), so 1e-12 cannot be promised for the condensed tangent
   K_B_tangent;
 * the kernel switch: names, ``auto``, the default restored after the block, a clear error for
-  an unknown name or a missing numba, and the sweep's choice.
+  an unknown name or a missing numba, the process default from ``KRESLING_KERNEL`` (fresh
+  processes), and the sweep's choice.
 """
 
 from __future__ import annotations
@@ -131,3 +132,24 @@ def test_the_sweep_evaluates_with_the_compiled_kernel():
     assert seen == ["numba"]
     assert rows[0]["status"] == "error"
     assert kernel_in_use() == "numpy"
+
+
+@pytest.mark.parametrize(
+    ("value", "expected"),
+    [("numba", "numba"), ("auto", "numba"), ("numpy", "numpy"), ("fortran", "ValueError")],
+)
+def test_the_process_default_from_the_environment(value, expected):
+    import os
+    import subprocess
+    import sys
+
+    code = "from bar_hinge.structure import kernel_in_use; print(kernel_in_use())"
+    env = dict(os.environ, KRESLING_KERNEL=value)
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env)
+    if expected == "ValueError":
+        assert proc.returncode != 0
+        assert "ValueError" in proc.stderr
+        assert "KRESLING_KERNEL must be 'numpy', 'numba' or 'auto', got 'fortran'" in proc.stderr
+    else:
+        assert proc.returncode == 0, proc.stderr
+        assert proc.stdout.strip() == expected
