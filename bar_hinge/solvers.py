@@ -19,11 +19,15 @@ Linear solves (docs/performance.md)
     ``potrs``, LU where the block is not positive definite) called directly and imported at
     the first solve; :func:`dense_lapack` chooses explicitly.  The factorization at a
     converged state serves both its stability record and the next predictor; MGDC solves
-    its two right-hand sides at once.  Above ``DENSE_LIMIT`` the tangent is assembled sparse
-    and solved with SuperLU.  A singular free-free block raises :class:`ConvergenceError`.
-    The Newton and MGDC iterations themselves (predictors, corrections, acceptance tests)
-    are those of the first version: the results agree with it to round-off
-    (tests/bar_hinge/test_results_unchanged.py).
+    its two right-hand sides at once.  With the compiled element kernel
+    (:func:`bar_hinge.structure.element_kernel`) and numpy's LAPACK, a displacement-control
+    path factorizes by ``numpy.linalg.cholesky`` and solves by compiled substitution
+    (numpy's LU where the block is not positive definite), so that here too one
+    factorization serves the stability record and the next predictor.  Above
+    ``DENSE_LIMIT`` the tangent is assembled sparse and solved with SuperLU.  A singular
+    free-free block raises :class:`ConvergenceError`.  The Newton and MGDC iterations
+    themselves (predictors, corrections, acceptance tests) are those of the first version:
+    the results agree with it to round-off (tests/bar_hinge/test_results_unchanged.py).
 """
 
 from __future__ import annotations
