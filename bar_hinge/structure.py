@@ -17,9 +17,10 @@ Element kernels (docs/performance.md)
     kernels of :mod:`bar_hinge.elements` (``"numpy"``, the default, needs nothing else) or
     with one compiled loop over the elements that adds every entry straight into its slot
     (``"numba"``, :mod:`bar_hinge._compiled`, the optional ``fast`` extra).  The two agree
-    to round-off.  The compiled kernel pays off over many solves: importing numba costs about
-    0.3-0.5 s per process (more than a whole bend), its first compilation 2-4 s once per
-    checkout (cached in ``__pycache__``).  So it is never chosen implicitly for one solve:
+    to round-off.  The compiled kernel pays off over many solves: importing numba and loading
+    the kernel cost about 0.6-0.7 s of CPU per process (a fresh ``kresling bend`` takes 0.13 s
+    in all), its first compilation about 3.5 s once per checkout (cached in
+    ``__pycache__``).  So it is never chosen implicitly for one solve:
     ``KRESLING_KERNEL=numba`` (or ``auto``: numba if installed, else numpy) when this module
     is imported sets the process default, :func:`element_kernel` chooses inside a block (the
     sweep evaluates its designs inside ``element_kernel("auto")``).
@@ -92,7 +93,7 @@ def element_kernel(kernel: str) -> Iterator[str]:
     """Assemble with the ``"numpy"`` or the ``"numba"`` (compiled) element kernel in the block.
 
     ``"auto"``: numba if it is installed, else numpy.  Yields the kernel chosen.  The
-    compiled kernel is imported (and, the first time in a checkout, compiled: 2-4 s) on
+    compiled kernel is imported (and, the first time in a checkout, compiled: about 3.5 s) on
     entering the block, so that no solve inside it pays for that.  Outside the block the
     process default holds (``KRESLING_KERNEL`` at import, else numpy).
 
