@@ -4,7 +4,7 @@ Division by zero gives inf or NaN as in numpy (``error_model="numpy"``), which t
 refuse as in the numpy path.  Imported only when the compiled kernel is chosen
 (:func:`bar_hinge.structure.element_kernel`, ``KRESLING_KERNEL=numba``): importing numba
 costs about 0.3 s and loading this module from its cache about 0.3 s more; compiling it,
-the first time in a checkout, about 3 s (``cache=True`` keeps the machine code in
+the first time in a checkout, about 3.5 s (``cache=True`` keeps the machine code in
 ``__pycache__`` for later processes).  See docs/performance.md for the policy.
 
 :func:`assemble` computes the same force and stiffness as the numpy kernels of
