@@ -166,13 +166,22 @@ def profile(args) -> None:
             )
 
 
-def _linear_run(design, state: int, level) -> list:
-    """``[K_B, DOFs, wall time, CPU time]`` of the linear FE bend on one mesh level."""
-    from shell_fe.kresling_bend import kresling_bend_fe, mesh_level_kwargs
+def _linear_run(design, state: int, level, factorization: str = "lu") -> list:
+    """``[K_B, DOFs, wall time, CPU time, peak RSS of the process so far [GB]]`` of the
+    linear FE bend on one mesh level."""
+    from dataclasses import replace
+
+    from shell_fe.kresling_bend import KRESLING_OPTIONS, kresling_bend_fe, mesh_level_kwargs
 
     c0 = cpu_s()
-    r = kresling_bend_fe(design, state, **mesh_level_kwargs(level))
-    return [r.K_B, r.n_dofs, r.runtime, cpu_s() - c0]
+    options = replace(KRESLING_OPTIONS, factorization=factorization)
+    r = kresling_bend_fe(design, state, options=options, **mesh_level_kwargs(level))
+    return [r.K_B, r.n_dofs, r.runtime, cpu_s() - c0, peak_rss_gb()]
+
+
+def _levels(text: str) -> list[tuple[float, float]]:
+    """``"16:8,8:4"`` -> ``[(16.0, 8.0), (8.0, 4.0)]`` (h, strip_along in mm)."""
+    return [tuple(float(x) for x in item.split(":")) for item in text.split(",")]
 
 
 def study(args) -> None:
@@ -180,17 +189,25 @@ def study(args) -> None:
     from shell_fe.kresling_bend_nl import kresling_bend_fe_nonlinear
 
     levels = MESH_LEVELS["full"]
+    along = _levels(args.along) if args.along else [(h, s) for h, s, _ in levels]
+    counts = [int(n) for n in args.across.split(",")]
     for N, lam, L0, state in _cases(args):
         design = _design(N, lam, L0)
         out: dict = {"design": [N, lam, L0], "state": state}
         if not args.nl_only:
             h, s, _ = levels[0]
-            out["along"] = [_linear_run(design, state, lv) for lv in levels]
-            out["across"] = [out["along"][0]] + [
-                _linear_run(design, state, (h, s, n)) for n in (2, 4, 8)
+            out["along_levels"] = [list(lv) for lv in along]
+            out["across_counts"] = [1, *counts]
+            fac = args.factorization
+            out["factorization"] = fac
+            out["along"] = [_linear_run(design, state, (*lv, 1), fac) for lv in along]
+            first = out["along"][0] if tuple(along[0]) == (h, s) else None
+            out["across"] = [first or _linear_run(design, state, (h, s, 1), fac)] + [
+                _linear_run(design, state, (h, s, n), fac) for n in counts
             ]
         runs = (("nl1", levels[0]), ("nl2", levels[1]))
-        for key, lv in runs[int(args.nl_only) : 2 if args.rho2 else 1]:
+        stop = 0 if args.linear_only else (2 if args.rho2 else 1)
+        for key, lv in runs[int(args.nl_only) : stop]:
             c0 = cpu_s()
             r = kresling_bend_fe_nonlinear(
                 design, state, n_steps=args.steps, **mesh_level_kwargs(lv)
@@ -213,24 +230,29 @@ def study(args) -> None:
         print(json.dumps(out), flush=True)
 
 
-def estimate(case: dict, nl2: dict | None = None) -> dict:
-    """The nonlinear K_B of one ``study`` line and its discretization error estimate.
+def estimate(case: dict, nl1: dict | None = None, nl2: dict | None = None) -> dict:
+    """The nonlinear K_B of one ``study`` case and its discretization error estimate.
 
     ``K_NL = rho * K_along * A_inf / A_1``: ``K_along`` the Richardson value of the
-    along-strip sequence (one element per half strip), ``A_inf / A_1`` the across-strip
-    correction (Richardson over 2, 4, 8 elements per half strip on the coarse level, the
-    finest value if the differences do not decay), ``rho = K_NL / K_lin`` of the nonlinear
-    run on the coarse level.  The error estimate is the sum of the along-strip error of the
-    finest along mesh, the across-strip error of the 8-element mesh (each against its
-    extrapolation; a conservative bound for the extrapolated values) and, with ``nl2``
-    (the nonlinear run on the second level), ``|rho_2 / rho_1 - 1|``.
+    along-strip sequence (one element per half strip; its three finest levels),
+    ``A_inf / A_1`` the across-strip correction (Richardson over the three largest counts
+    of elements per half strip on the coarse level, the finest value if the differences
+    do not decay), ``rho = K_NL / K_lin`` of the nonlinear run on the coarse level
+    (``nl1``, default ``case["nl1"]``).  The error estimate is the sum of the along-strip
+    error of the finest along mesh, the across-strip error of the finest across mesh (each
+    against its extrapolation; a bound for the extrapolated values while the convergence
+    stays monotone and no slower than observed) and, with ``nl2`` (the nonlinear run on
+    the second level), ``|rho_2 / rho_1 - 1|``.  With four or more across counts the
+    Richardson value of the three before the last predicts the last (``across_check``).
     """
     from shell_fe.kresling_bend import MESH_LEVELS, richardson
 
-    along = richardson([r[0] for r in case["along"]], [a for _, a, _ in MESH_LEVELS["full"]])
+    along_sizes = [a for _, a in case.get("along_levels", [lv[:2] for lv in MESH_LEVELS["full"]])]
+    counts = case.get("across_counts", [1, 2, 4, 8])
+    along = richardson([r[0] for r in case["along"]][-3:], along_sizes[-3:])
     a = [r[0] for r in case["across"]]
-    across = richardson(a[1:], [1 / 2, 1 / 4, 1 / 8])
-    nl = case["nl1"]
+    across = richardson(a[-3:], [1 / n for n in counts[-3:]])
+    nl = nl1 or case["nl1"]
     rho = nl["K_B"] / nl["K_B_tangent"]
     corr = along.extrapolated / a[0] * across.extrapolated / a[0]
     e_across = abs(a[-1] / across.extrapolated - 1)
@@ -243,6 +265,8 @@ def estimate(case: dict, nl2: dict | None = None) -> dict:
         "order_across": across.order,
         "e_across": e_across,
         "across_total": across.extrapolated / a[0] - 1,
+        "across_counts": counts,
+        "along_finest": case.get("along_levels", [[4.0, 2.0]])[-1],
         "rho": rho,
         "K_lin": along.extrapolated * across.extrapolated / a[0],
         "K_NL": nl["K_B"] * corr,
@@ -250,10 +274,23 @@ def estimate(case: dict, nl2: dict | None = None) -> dict:
         "K_NL_secant": nl["K_B_secant"] * corr,
         "e_rho": None,
         "time_s": nl["runtime"] + sum(r[2] for r in case["along"] + case["across"][1:]),
+        "cpu_s": (nl.get("cpu_s") or 0.0)
+        + sum(r[3] for r in case["along"] + case["across"][1:] if len(r) > 3),
         "cpu_nl_s": nl.get("cpu_s"),
         "time_nl_s": nl["runtime"],
         "dofs": [nl["n_dofs"], case["along"][-1][1], case["across"][-1][1]],
     }
+    if len(a) >= 5:
+        prev = richardson(a[-4:-1], [1 / n for n in counts[-4:-1]])
+        d = a[-2] - a[-3]
+        predicted = a[-2] + d * 2.0 ** (-prev.order) if prev.order == prev.order else a[-2]
+        out["across_check"] = {
+            "order_prev": prev.order,
+            "A_inf_prev": prev.extrapolated,
+            "e_prev": prev.rel_error,
+            "predicted_last": predicted,
+            "last": a[-1],
+        }
     if nl2 is not None:
         rho2 = nl2["K_B"] / nl2["K_B_tangent"]
         out["rho2"] = rho2
@@ -262,45 +299,84 @@ def estimate(case: dict, nl2: dict | None = None) -> dict:
     return out
 
 
+def _read_study(files) -> dict:
+    """``(design, state) -> {"lin": line with the mesh sequences, "nl1", "nl2"}``; of
+    several lines with sequences the one with the most runs (the last of equals) wins."""
+    cases: dict = {}
+    for path in files:
+        for line in pathlib.Path(path).read_text().splitlines():
+            if not line.startswith("{"):
+                continue
+            d = json.loads(line)
+            c = cases.setdefault((tuple(d["design"]), d["state"]), {})
+            for key in ("nl1", "nl2"):
+                if key in d:
+                    c[key] = d[key]
+            if "along" in d:
+                size = len(d["along"]) + len(d["across"])
+                if "lin" not in c or size >= len(c["lin"]["along"]) + len(c["lin"]["across"]):
+                    c["lin"] = d
+    return cases
+
+
 def summary(args) -> None:
     """The convergence table of docs/shell_fe.md from ``study`` output files."""
     from bar_hinge.bend import moment_angle_slope, three_point_bend
 
-    cases, nl2 = [], {}
-    for path in args.files:
-        for line in pathlib.Path(path).read_text().splitlines():
-            if line.startswith("{"):
-                d = json.loads(line)
-                key = (tuple(d["design"]), d["state"])
-                if "nl2" in d:
-                    nl2[key] = d["nl2"]
-                if "along" in d:
-                    cases.append((key, d))
+    cases = _read_study(args.files)
     print(
         "| design (N, lam, L0 mm) | state | bar-hinge K_B | linear FE K_B: coarse / along "
-        "extrap. / + across | across correction (order) | rho = K_NL/K_lin coarse (level 2) "
-        "| nonlinear FE K_B / tangent / secant | K_B 2 steps vs 4 | est. error along + across "
-        "+ rho = total | DOFs nl / along finest / across finest | run time nl / total [s] |"
+        "extrap. / + across | across correction (order; counts) | rho = K_NL/K_lin coarse "
+        "(level 2) | nonlinear FE K_B / tangent / secant | K_B 2 steps vs 4 | est. error "
+        "along + across + rho = total | DOFs nl / along finest / across finest "
+        "| run time nl / total [s] | CPU nl / total [s] |"
     )
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
-    for key, d in cases:
-        e = estimate(d, nl2.get(key))
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    checks = []
+    for key, c in sorted(cases.items(), key=lambda kv: (DESIGNS.index(kv[0][0]), -kv[0][1])):
+        if "lin" not in c or "nl1" not in c:
+            continue
+        e = estimate(c["lin"], c["nl1"], c.get("nl2"))
         N, lam, L0 = key[0]
         bh = three_point_bend(_design(N, lam, L0), key[1], y_max=5e-3, n_steps=4)
-        n = d["nl1"]
+        n = c["nl1"]
         k2 = moment_angle_slope(n["angle_rad"][::2], n["moment_Nm"][::2])
         rho2 = f" ({e['rho2']:.5f})" if "rho2" in e else ""
         e_rho = f"{100 * e['e_rho']:.2f} %" if e["e_rho"] is not None else "not run"
+        cnt = ",".join(str(k) for k in e["across_counts"][-3:])
+        fin = ",".join(f"{x:g}" for x in e["along_finest"])
+        cpu_nl = f"{e['cpu_nl_s']:.0f}" if e["cpu_nl_s"] is not None else "-"
         print(
             f"| ({N}, {lam}, {L0:g}) | {key[1]} | {bh.K_B_fit:.4f} | {e['K_lin_coarse']:.4f} / "
             f"{e['K_along']:.4f} / {e['K_lin']:.4f} | {100 * e['across_total']:+.2f} % "
-            f"({e['order_across']:.2f}) | {e['rho']:.5f}{rho2} | {e['K_NL']:.4f} / "
+            f"({e['order_across']:.2f}; {cnt}) | {e['rho']:.5f}{rho2} | {e['K_NL']:.4f} / "
             f"{e['K_NL_tangent']:.4f} / {e['K_NL_secant']:.4f} | {k2 / n['K_B'] - 1:+.1e} | "
-            f"{100 * e['e_along']:.2f} + {100 * e['e_across']:.2f} + {e_rho} = "
+            f"{100 * e['e_along']:.2f} ({fin}) + {100 * e['e_across']:.2f} + {e_rho} = "
             f"{100 * e['e_total']:.2f} % | {e['dofs'][0]} / {e['dofs'][1]} / {e['dofs'][2]} | "
-            f"{e['time_nl_s']:.0f} / {e['time_s']:.0f} |",
+            f"{e['time_nl_s']:.0f} / {e['time_s']:.0f} | {cpu_nl} / {e['cpu_s']:.0f} |",
             flush=True,
         )
+        if "across_check" in e:
+            checks.append((key, e))
+    if checks:
+        print()
+        print(
+            "| design (N, lam, L0 mm) | state | across counts | A_inf from the three before "
+            "the last (order) | its error estimate | predicted last | last | prediction error "
+            "| measured error of the one before last vs new A_inf |"
+        )
+        print("|---|---|---|---|---|---|---|---|---|")
+        for (d, st), e in checks:
+            k = e["across_check"]
+            cnt = ",".join(str(x) for x in e["across_counts"][1:])
+            print(
+                f"| ({d[0]}, {d[1]}, {d[2]:g}) | {st} | {cnt} | {k['A_inf_prev']:.5f} "
+                f"({k['order_prev']:.2f}) | {100 * k['e_prev']:.2f} % | "
+                f"{k['predicted_last']:.5f} | {k['last']:.5f} | "
+                f"{100 * (k['predicted_last'] / k['last'] - 1):+.2f} % | "
+                f"{100 * abs(k['A_inf_prev'] / e['A_inf'] - 1):.2f} % |",
+                flush=True,
+            )
 
 
 def main(argv=None) -> None:
@@ -316,6 +392,24 @@ def main(argv=None) -> None:
     p.add_argument("--variants", default="0,1,2,3", help="profile: indices of the variants")
     p.add_argument(
         "--nl-only", action="store_true", help="study: only the nonlinear run on level 2"
+    )
+    p.add_argument(
+        "--linear-only", action="store_true", help="study: only the linear mesh sequences"
+    )
+    p.add_argument(
+        "--along",
+        default="",
+        help="study: along-strip levels h:strip_along [mm], coarse first "
+        "(default: MESH_LEVELS['full'])",
+    )
+    p.add_argument(
+        "--factorization",
+        default="lu",
+        choices=("lu", "cholesky"),
+        help="study: of the linear runs (cholesky: MUMPS LDL^T, about half the memory)",
+    )
+    p.add_argument(
+        "--across", default="2,4,8", help="study: elements per half strip beyond 1 (coarse level)"
     )
     args = p.parse_args(argv)
     {"table": table, "profile": profile, "study": study, "summary": summary}[args.mode](args)

@@ -63,6 +63,11 @@ class ShellOptions:
         ``k_s`` (5/6).
     solver : str
         PETSc LU factorization package ("mumps", "superlu_dist" or "petsc").
+    factorization : {"lu", "cholesky"}
+        ``"lu"`` (default) or ``"cholesky"``: MUMPS LDL^T of the symmetric stiffness
+        (``solver="mumps"`` only).  The same solution to round-off; the factors and the
+        matrix copy handed to MUMPS are about half the size, so the largest meshes of the
+        Kresling mesh study (``docs/shell_fe.md``) fit in less memory.
     residual_tol : float
         Largest accepted normwise backward error
         ``|A x - b| / (|A| |x| + |b|)`` (infinity norms) of the solve.
@@ -75,6 +80,7 @@ class ShellOptions:
     drilling_factor: float = 1.0
     shear_correction: float = 5.0 / 6.0
     solver: str = "mumps"
+    factorization: str = "lu"
     residual_tol: float = 1e-10
 
     def __post_init__(self) -> None:
@@ -88,6 +94,14 @@ class ShellOptions:
             )
         if not self.psri_factor > 0:
             raise ValueError(f"psri_factor must be > 0, got {self.psri_factor}")
+        if self.factorization not in ("lu", "cholesky"):
+            raise ValueError(
+                f"factorization must be 'lu' or 'cholesky', got {self.factorization!r}"
+            )
+        if self.factorization == "cholesky" and self.solver != "mumps":
+            raise ValueError(
+                f"factorization='cholesky' needs solver='mumps', got solver={self.solver!r}"
+            )
 
 
 @dataclass(frozen=True, eq=False)

@@ -18,7 +18,8 @@ class SolverError(RuntimeError):
 
 
 def direct_solve(A, b, x, options: ShellOptions) -> None:
-    """Solve ``A x = b`` by LU (PETSc, ``options.solver``) with one step of iterative refinement.
+    """Solve ``A x = b`` by LU or LDL^T (PETSc, ``options.solver`` and ``.factorization``)
+    with one step of iterative refinement.
 
     Parameters
     ----------
@@ -27,7 +28,7 @@ def direct_solve(A, b, x, options: ShellOptions) -> None:
     b, x : petsc4py.PETSc.Vec
         Right-hand side and solution (overwritten).
     options : ShellOptions
-        ``solver`` and ``residual_tol``.
+        ``solver``, ``factorization`` and ``residual_tol``.
 
     Raises
     ------
@@ -46,7 +47,7 @@ def direct_solve(A, b, x, options: ShellOptions) -> None:
         ksp.setOperators(A)
         ksp.setType("preonly")
         pc = ksp.getPC()
-        pc.setType("lu")
+        pc.setType(options.factorization)  # "lu" or "cholesky" (MUMPS LDL^T)
         pc.setFactorSolverType(options.solver)
         if options.solver == "mumps":
             pc.setFactorSetUpSolverType()

@@ -266,3 +266,26 @@ def test_cli_vtk_refused_in_one_line_before_any_work(tmp_path, capsys, monkeypat
     assert len(lines) == 1
     assert re.search(match, lines[0]), lines[0]
     assert list(tmp_path.iterdir()) == []
+
+
+def test_cholesky_factorization_gives_the_lu_bend():
+    """``ShellOptions(factorization="cholesky")`` (MUMPS LDL^T, used for the largest meshes
+    of the mesh study) solves the same symmetric system: K_B and the energy split equal
+    the LU values to round-off; a bad value or a non-MUMPS package is refused."""
+    from dataclasses import replace
+
+    from shell_fe.kresling_bend import KRESLING_OPTIONS
+    from shell_fe.model import ShellOptions
+
+    d = KreslingDesign.from_mm(4, 30, 30, 0.7)
+    kw = {"h": 24e-3, "strip_along": 12e-3, "min_elements_across": 2}
+    lu = kresling_bend_fe(d, 1, **kw)
+    ch = kresling_bend_fe(d, 1, options=replace(KRESLING_OPTIONS, factorization="cholesky"), **kw)
+    assert pytest.approx(lu.K_B, rel=1e-9) == ch.K_B
+    for term, groups in lu.energy_fraction_by_term.items():
+        for g, v in groups.items():
+            assert ch.energy_fraction_by_term[term][g] == pytest.approx(v, rel=1e-7, abs=1e-12)
+    with pytest.raises(ValueError, match="factorization must be 'lu' or 'cholesky'"):
+        ShellOptions(factorization="ldl")
+    with pytest.raises(ValueError, match="needs solver='mumps'"):
+        ShellOptions(factorization="cholesky", solver="petsc")
