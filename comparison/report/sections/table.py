@@ -35,10 +35,13 @@ def _fe_note(cfg: ReportConfig) -> str:
             f"{cfg.fe_strip_width_mm:g} mm; the bar-hinge comparison uses the "
             "bar-hinge tangent K_B (both linear). Shell FE, nonlinear: the geometrically "
             "nonlinear bend to 5 mm in 4 steps on the coarsest mesh, its slope, tangent and "
-            "secant scaled by the linear discretization correction K_lin(extrapolated) / "
-            "K_lin(coarsest) (the mesh study in <code>docs/shell_fe.md</code> checks the "
-            "nonlinear-to-linear ratio on two meshes and the across-strip resolution, "
-            "which adds to the along-strip error shown here)."
+            "secant scaled by the along-strip correction K_lin(extrapolated) / "
+            "K_lin(coarsest) of the linear sequence (one element across each half strip). "
+            "The discretization error shown is the along-strip error of that sequence "
+            "only: the values are not corrected across the strips (a further -1.3 to "
+            "-4.6 %) and the error estimate of the full mesh study "
+            "(<code>docs/shell_fe.md</code>, across the strips and the "
+            "nonlinear-to-linear ratio on a second mesh included) is not shown here."
         )
     return (
         f"Shell FE: linear response only (quick report), one coarse mesh ({sizes} mm "
@@ -52,7 +55,7 @@ def _nonlinear_table(rows: list[dict]) -> str:
         "<tr><th rowspan=2>design</th><th colspan=2>bar-hinge K_B / tangent / secant</th>"
         "<th colspan=2>shell FE, linear K_B</th>"
         "<th colspan=2>shell FE, nonlinear K_B / tangent / secant</th>"
-        "<th rowspan=2>FE discr. error (1) / (0)</th>"
+        "<th rowspan=2>FE discr. error along the strips only (1) / (0)</th>"
         "<th rowspan=2>FE run time linear / nonlinear [s] (1) / (0)</th></tr><tr>"
         + "<th>state (1)</th><th>state (0)</th>" * 3
         + "</tr>"
@@ -105,8 +108,8 @@ def _differences_table(rows: list[dict]) -> str:
     head = (
         "<tr><th>design</th><th>bar-hinge vs exp. K_B(1) / K_B(0) / ratio</th>"
         "<th>shell FE vs exp.</th><th>bar-hinge tangent vs shell FE</th>"
-        "<th>bar-hinge vs paper's bar-hinge</th><th>FE discretization error (1) / (0)"
-        "</th></tr>"
+        "<th>bar-hinge vs paper's bar-hinge</th><th>FE discretization error along the "
+        "strips only (1) / (0)</th></tr>"
     )
     body = [
         f"<tr><td>{r['design']}</td>"
@@ -157,8 +160,10 @@ def build(ctx: Context) -> Section:
         *(
             [
                 "<h3>Shell FE, linear and geometrically nonlinear (K_B over 0-5 mm)</h3>",
-                "<p>K_B in N m/rad; the nonlinear FE run time includes the linear mesh "
-                "sequence its discretization correction comes from.</p>",
+                "<p>K_B in N m/rad; the nonlinear FE values carry the along-strip "
+                "correction only (one element across each half strip) and the error column "
+                "is the along-strip error only (see the note above); the nonlinear FE run "
+                "time includes the linear mesh sequence its correction comes from.</p>",
                 _nonlinear_table(rows),
             ]
             if rows and rows[0].get("fe_nl_K_B1_Nm_per_rad") is not None
