@@ -242,8 +242,9 @@ def estimate(case: dict, nl1: dict | None = None, nl2: dict | None = None) -> di
     error of the finest along mesh, the across-strip error of the finest across mesh (each
     against its extrapolation; a bound for the extrapolated values while the convergence
     stays monotone and no slower than observed) and, with ``nl2`` (the nonlinear run on
-    the second level), ``|rho_2 / rho_1 - 1|``.  With four or more across counts the
-    Richardson value of the three before the last predicts the last (``across_check``).
+    the second level), ``|rho_2 / rho_1 - 1|``.  Where a sequence has four or more
+    meshes, ``checks`` compares the extrapolation of the three coarser ones (its
+    prediction of the finest mesh, its value and its error estimate) with the new one.
     """
     from shell_fe.kresling_bend import MESH_LEVELS, richardson
 
@@ -280,17 +281,27 @@ def estimate(case: dict, nl1: dict | None = None, nl2: dict | None = None) -> di
         "time_nl_s": nl["runtime"],
         "dofs": [nl["n_dofs"], case["along"][-1][1], case["across"][-1][1]],
     }
-    if len(a) >= 5:
-        prev = richardson(a[-4:-1], [1 / n for n in counts[-4:-1]])
-        d = a[-2] - a[-3]
-        predicted = a[-2] + d * 2.0 ** (-prev.order) if prev.order == prev.order else a[-2]
-        out["across_check"] = {
-            "order_prev": prev.order,
-            "A_inf_prev": prev.extrapolated,
-            "e_prev": prev.rel_error,
-            "predicted_last": predicted,
-            "last": a[-1],
-        }
+    out["checks"] = {}
+    for name, values, sizes in (
+        ("along", [r[0] for r in case["along"]], along_sizes),
+        ("across", a[1:], [1 / n for n in counts[1:]]),
+    ):
+        if len(values) >= 4:
+            prev = richardson(values[-4:-1], sizes[-4:-1])
+            new = richardson(values[-3:], sizes[-3:])
+            ratio = sizes[-4] / sizes[-3]
+            d = values[-2] - values[-3]
+            finite = prev.order == prev.order  # not nan
+            predicted = values[-2] + d * ratio ** (-prev.order) if finite else None
+            out["checks"][name] = {
+                "order_prev": prev.order,
+                "value_prev": prev.extrapolated,
+                "e_prev": prev.rel_error,
+                "predicted_last": predicted,
+                "last": values[-1],
+                "value_new": new.extrapolated,
+                "true_e_prev_finest": abs(values[-2] / new.extrapolated - 1),
+            }
     if nl2 is not None:
         rho2 = nl2["K_B"] / nl2["K_B_tangent"]
         out["rho2"] = rho2
@@ -356,25 +367,28 @@ def summary(args) -> None:
             f"{e['time_nl_s']:.0f} / {e['time_s']:.0f} | {cpu_nl} / {e['cpu_s']:.0f} |",
             flush=True,
         )
-        if "across_check" in e:
-            checks.append((key, e))
+        checks += [(key, name, e, k) for name, k in e["checks"].items()]
     if checks:
         print()
         print(
-            "| design (N, lam, L0 mm) | state | across counts | A_inf from the three before "
-            "the last (order) | its error estimate | predicted last | last | prediction error "
-            "| measured error of the one before last vs new A_inf |"
+            "| design (N, lam, L0 mm) | state | sequence | extrapolation from the three "
+            "coarser meshes (order) | its error estimate | predicted finest | finest | "
+            "prediction error | that extrapolation vs the new one | true error of the "
+            "mesh the estimate was taken from |"
         )
-        print("|---|---|---|---|---|---|---|---|---|")
-        for (d, st), e in checks:
-            k = e["across_check"]
-            cnt = ",".join(str(x) for x in e["across_counts"][1:])
+        print("|---|---|---|---|---|---|---|---|---|---|")
+        for (d, st), name, _, k in checks:
+            pred = k["predicted_last"]
+            pred_s = (
+                f"{pred:.5f} | {k['last']:.5f} | {100 * (pred / k['last'] - 1):+.2f} %"
+                if pred is not None
+                else f"- | {k['last']:.5f} | -"
+            )
             print(
-                f"| ({d[0]}, {d[1]}, {d[2]:g}) | {st} | {cnt} | {k['A_inf_prev']:.5f} "
-                f"({k['order_prev']:.2f}) | {100 * k['e_prev']:.2f} % | "
-                f"{k['predicted_last']:.5f} | {k['last']:.5f} | "
-                f"{100 * (k['predicted_last'] / k['last'] - 1):+.2f} % | "
-                f"{100 * abs(k['A_inf_prev'] / e['A_inf'] - 1):.2f} % |",
+                f"| ({d[0]}, {d[1]}, {d[2]:g}) | {st} | {name} | {k['value_prev']:.5f} "
+                f"({k['order_prev']:.2f}) | {100 * k['e_prev']:.2f} % | {pred_s} | "
+                f"{100 * (k['value_prev'] / k['value_new'] - 1):+.2f} % | "
+                f"{100 * k['true_e_prev_finest']:.2f} % |",
                 flush=True,
             )
 
