@@ -1,0 +1,61 @@
+"""The error estimate of the nonlinear Kresling mesh study (benchmarks/bench_shell_kresling_nl.py)
+on synthetic sequences with a known limit and order (no FE run)."""
+
+from __future__ import annotations
+
+import importlib.util
+import pathlib
+
+import pytest
+
+pytest.importorskip("dolfinx_solver")
+
+BENCH = pathlib.Path(__file__).parents[2] / "benchmarks" / "bench_shell_kresling_nl.py"
+
+
+def _bench():
+    spec = importlib.util.spec_from_file_location("bench_shell_kresling_nl", BENCH)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_estimate_recovers_known_limits_and_checks_the_coarser_triplet():
+    bench = _bench()
+    k_inf, a_inf, rho = 2.0, 2.1, 0.99
+    sizes = [16.0, 8.0, 4.0, 2.0]
+    along = [k_inf * (1 + 0.01 * (s / 8) ** 2) for s in sizes]  # order 2 along
+    counts = [1, 2, 4, 8, 16]
+    across = [a_inf * (1 + 0.05 / n) for n in counts]  # order 1 across
+    across[0] = along[0]  # the coarse level is the first of both sequences
+    case = {
+        "along_levels": [[2 * s, s] for s in sizes],
+        "across_counts": counts,
+        "along": [[v, 1000, 1.0, 1.0] for v in along],
+        "across": [[v, 1000, 1.0, 1.0] for v in across],
+    }
+    nl1 = {
+        "K_B": rho * along[0],
+        "K_B_tangent": along[0],
+        "K_B_secant": along[0],
+        "runtime": 1.0,
+        "n_dofs": 1000,
+    }
+    nl2 = {"K_B": 1.001 * rho, "K_B_tangent": 1.0}
+    e = bench.estimate(case, nl1, nl2)
+    a_ratio = a_inf / across[0]
+    assert e["K_along"] == pytest.approx(k_inf, rel=1e-12)
+    assert e["order_along"] == pytest.approx(2.0, rel=1e-9)
+    assert e["A_inf"] == pytest.approx(a_inf, rel=1e-12)
+    assert e["order_across"] == pytest.approx(1.0, rel=1e-9)
+    assert e["K_NL"] == pytest.approx(rho * k_inf * a_ratio, rel=1e-12)
+    assert e["e_along"] == pytest.approx(along[-1] / k_inf - 1, rel=1e-9)
+    assert e["e_across"] == pytest.approx(across[-1] / a_inf - 1, rel=1e-9)
+    assert e["e_rho"] == pytest.approx(1e-3, rel=1e-9)
+    assert e["e_total"] == pytest.approx(e["e_along"] + e["e_across"] + 1e-3, rel=1e-12)
+    # exact power laws: the coarser triplet predicts the finest mesh and the same limit
+    for name, values in (("along", along), ("across", across[1:])):
+        k = e["checks"][name]
+        assert k["predicted_last"] == pytest.approx(values[-1], rel=1e-12)
+        assert k["value_prev"] == pytest.approx(k["value_new"], rel=1e-12)
+        assert k["true_e_prev_finest"] == pytest.approx(k["e_prev"], rel=1e-9)
