@@ -39,7 +39,7 @@ def _fe_note(cfg: ReportConfig) -> str:
             "K_lin(coarsest) of the linear sequence (one element across each half strip). "
             "The discretization error shown is the along-strip error of that sequence "
             "only: the values are not corrected across the strips (a further -1.3 to "
-            "-4.6 %) and the error estimate of the full mesh study "
+            "-4.3 %) and the error estimate of the full mesh study "
             "(<code>docs/shell_fe.md</code>, across the strips and the "
             "nonlinear-to-linear ratio on a second mesh included) is not shown here."
         )
