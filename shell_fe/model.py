@@ -66,8 +66,9 @@ class ShellOptions:
     factorization : {"lu", "cholesky"}
         ``"lu"`` (default) or ``"cholesky"``: MUMPS LDL^T of the symmetric stiffness
         (``solver="mumps"`` only).  The same solution to round-off; the factors and the
-        matrix copy handed to MUMPS are about half the size, so the largest meshes of the
-        Kresling mesh study (``docs/shell_fe.md``) fit in less memory.
+        matrix copy handed to MUMPS are smaller (peak memory about 0.7x), so the largest
+        meshes of the Kresling mesh study (``docs/shell_fe.md``) fit.  The linear solve
+        only: :mod:`shell_fe.nonlinear` always factorizes by LDL^T.
     residual_tol : float
         Largest accepted normwise backward error
         ``|A x - b| / (|A| |x| + |b|)`` (infinity norms) of the solve.
