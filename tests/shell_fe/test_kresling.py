@@ -289,3 +289,29 @@ def test_cholesky_factorization_gives_the_lu_bend():
         ShellOptions(factorization="ldl")
     with pytest.raises(ValueError, match="needs solver='mumps'"):
         ShellOptions(factorization="cholesky", solver="petsc")
+
+
+def test_cholesky_factorization_is_used_by_the_direct_solve():
+    """The LDL^T path is taken: on an unsymmetric matrix MUMPS LDL^T uses one triangle
+    only, so the solution misses ``A x = b`` and the backward-error check refuses it, while
+    LU solves it."""
+    from mpi4py import MPI
+    from petsc4py import PETSc
+
+    from shell_fe import SolverError
+    from shell_fe.model import ShellOptions
+    from shell_fe.solve import direct_solve
+
+    A = PETSc.Mat().createAIJ([2, 2], nnz=2, comm=MPI.COMM_SELF)
+    for i, j, v in ((0, 0, 2.0), (0, 1, 1.0), (1, 1, 2.0)):
+        A.setValue(i, j, v)
+    A.assemble()
+    b = A.createVecLeft()
+    b.setArray([1.0, 1.0])
+    x = A.createVecRight()
+    direct_solve(A, b, x, ShellOptions())
+    assert x.getArray() == pytest.approx([0.25, 0.5], rel=1e-12)
+    with pytest.raises(SolverError, match="backward error"):
+        direct_solve(A, b, x, ShellOptions(factorization="cholesky"))
+    for obj in (A, b, x):
+        obj.destroy()
