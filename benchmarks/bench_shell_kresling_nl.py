@@ -18,9 +18,13 @@ benchmarks/bench_shell_kresling_nl.py MODE [--designs 0,1] [--states 1,0] [--ste
     The convergence table of ``docs/shell_fe.md`` from ``study`` output (:func:`estimate`).
 ``study``
     The mesh study of the nonlinear K_B (``docs/shell_fe.md``): linear FE along the strips
-    (the three ``MESH_LEVELS["full"]`` meshes, one element per half strip) and across
-    (the coarse level with 1, 2, 4, 8 elements per half strip), the nonlinear FE on the
-    coarse level and, with ``--rho2``, on the second level; prints one JSON line per case.
+    (one element per half strip; the three ``MESH_LEVELS["full"]`` meshes or ``--along
+    16:8,8:4,4:2,2:1``, h:strip_along in mm) and across (the coarse level with 1 and
+    ``--across`` elements per half strip, default 2,4,8; ``--factorization cholesky`` for
+    the largest), the nonlinear FE on the coarse level and, with ``--rho2``, on the second
+    level (``--linear-only``, ``--nl-only``: a part); prints one JSON line per case.  The
+    lines behind the table of ``docs/shell_fe.md`` are in
+    ``benchmarks/results/kresling_nl_study/`` (``summary`` of all of them).
 """
 
 from __future__ import annotations
