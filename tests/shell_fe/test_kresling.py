@@ -266,3 +266,52 @@ def test_cli_vtk_refused_in_one_line_before_any_work(tmp_path, capsys, monkeypat
     assert len(lines) == 1
     assert re.search(match, lines[0]), lines[0]
     assert list(tmp_path.iterdir()) == []
+
+
+def test_cholesky_factorization_gives_the_lu_bend():
+    """``ShellOptions(factorization="cholesky")`` (MUMPS LDL^T, used for the largest meshes
+    of the mesh study) solves the same symmetric system: K_B and the energy split equal
+    the LU values to round-off; a bad value or a non-MUMPS package is refused."""
+    from dataclasses import replace
+
+    from shell_fe.kresling_bend import KRESLING_OPTIONS
+    from shell_fe.model import ShellOptions
+
+    d = KreslingDesign.from_mm(4, 30, 30, 0.7)
+    kw = {"h": 24e-3, "strip_along": 12e-3, "min_elements_across": 2}
+    lu = kresling_bend_fe(d, 1, **kw)
+    ch = kresling_bend_fe(d, 1, options=replace(KRESLING_OPTIONS, factorization="cholesky"), **kw)
+    assert pytest.approx(lu.K_B, rel=1e-9) == ch.K_B
+    for term, groups in lu.energy_fraction_by_term.items():
+        for g, v in groups.items():
+            assert ch.energy_fraction_by_term[term][g] == pytest.approx(v, rel=1e-7, abs=1e-12)
+    with pytest.raises(ValueError, match="factorization must be 'lu' or 'cholesky'"):
+        ShellOptions(factorization="ldl")
+    with pytest.raises(ValueError, match="needs solver='mumps'"):
+        ShellOptions(factorization="cholesky", solver="petsc")
+
+
+def test_cholesky_factorization_is_used_by_the_direct_solve():
+    """The LDL^T path is taken: on an unsymmetric matrix MUMPS LDL^T uses one triangle
+    only, so the solution misses ``A x = b`` and the backward-error check refuses it, while
+    LU solves it."""
+    from mpi4py import MPI
+    from petsc4py import PETSc
+
+    from shell_fe import SolverError
+    from shell_fe.model import ShellOptions
+    from shell_fe.solve import direct_solve
+
+    A = PETSc.Mat().createAIJ([2, 2], nnz=2, comm=MPI.COMM_SELF)
+    for i, j, v in ((0, 0, 2.0), (0, 1, 1.0), (1, 1, 2.0)):
+        A.setValue(i, j, v)
+    A.assemble()
+    b = A.createVecLeft()
+    b.setArray([1.0, 1.0])
+    x = A.createVecRight()
+    direct_solve(A, b, x, ShellOptions())
+    assert x.getArray() == pytest.approx([0.25, 0.5], rel=1e-12)
+    with pytest.raises(SolverError, match="backward error"):
+        direct_solve(A, b, x, ShellOptions(factorization="cholesky"))
+    for obj in (A, b, x):
+        obj.destroy()
