@@ -31,12 +31,13 @@ from __future__ import annotations
 
 import argparse
 import json
-import pathlib
 import resource
 import sys
 import time
 
 import dolfinx_solver  # noqa: F401
+
+from comparison.studies.nl_mesh_study import estimate, read_study
 
 #: Radius of every design [mm] (the ``kresling`` default).
 R_MM = 30.0
@@ -234,111 +235,11 @@ def study(args) -> None:
         print(json.dumps(out), flush=True)
 
 
-def estimate(case: dict, nl1: dict | None = None, nl2: dict | None = None) -> dict:
-    """The nonlinear K_B of one ``study`` case and its discretization error estimate.
-
-    ``K_NL = rho * K_along * A_inf / A_1``: ``K_along`` the Richardson value of the
-    along-strip sequence (one element per half strip; its three finest levels),
-    ``A_inf / A_1`` the across-strip correction (Richardson over the three largest counts
-    of elements per half strip on the coarse level, the finest value if the differences
-    do not decay), ``rho = K_NL / K_lin`` of the nonlinear run on the coarse level
-    (``nl1``, default ``case["nl1"]``).  The error estimate is the sum of the along-strip
-    error of the finest along mesh, the across-strip error of the finest across mesh (each
-    against its extrapolation; a bound for the extrapolated values while the convergence
-    stays monotone and no slower than observed) and, with ``nl2`` (the nonlinear run on
-    the second level), ``|rho_2 / rho_1 - 1|``.  Where a sequence has four or more
-    meshes, ``checks`` compares the extrapolation of the three coarser ones (its
-    prediction of the finest mesh, its value and its error estimate) with the new one.
-    """
-    from shell_fe.kresling_bend import MESH_LEVELS, richardson
-
-    along_sizes = [a for _, a in case.get("along_levels", [lv[:2] for lv in MESH_LEVELS["full"]])]
-    counts = case.get("across_counts", [1, 2, 4, 8])
-    along = richardson([r[0] for r in case["along"]][-3:], along_sizes[-3:])
-    a = [r[0] for r in case["across"]]
-    across = richardson(a[-3:], [1 / n for n in counts[-3:]])
-    nl = nl1 or case["nl1"]
-    rho = nl["K_B"] / nl["K_B_tangent"]
-    corr = along.extrapolated / a[0] * across.extrapolated / a[0]
-    e_across = abs(a[-1] / across.extrapolated - 1)
-    out = {
-        "K_lin_coarse": a[0],
-        "K_along": along.extrapolated,
-        "order_along": along.order,
-        "e_along": along.rel_error,
-        "A_inf": across.extrapolated,
-        "order_across": across.order,
-        "e_across": e_across,
-        "across_total": across.extrapolated / a[0] - 1,
-        "across_counts": counts,
-        "along_finest": case.get("along_levels", [[4.0, 2.0]])[-1],
-        "rho": rho,
-        "K_lin": along.extrapolated * across.extrapolated / a[0],
-        "K_NL": nl["K_B"] * corr,
-        "K_NL_tangent": nl["K_B_tangent"] * corr,
-        "K_NL_secant": nl["K_B_secant"] * corr,
-        "e_rho": None,
-        "time_s": nl["runtime"] + sum(r[2] for r in case["along"] + case["across"][1:]),
-        "cpu_s": (nl.get("cpu_s") or 0.0)
-        + sum(r[3] for r in case["along"] + case["across"][1:] if len(r) > 3),
-        "cpu_nl_s": nl.get("cpu_s"),
-        "time_nl_s": nl["runtime"],
-        "dofs": [nl["n_dofs"], case["along"][-1][1], case["across"][-1][1]],
-    }
-    out["checks"] = {}
-    for name, values, sizes in (
-        ("along", [r[0] for r in case["along"]], along_sizes),
-        ("across", a[1:], [1 / n for n in counts[1:]]),
-    ):
-        if len(values) >= 4:
-            prev = richardson(values[-4:-1], sizes[-4:-1])
-            new = richardson(values[-3:], sizes[-3:])
-            ratio = sizes[-4] / sizes[-3]
-            d = values[-2] - values[-3]
-            finite = prev.order == prev.order  # not nan
-            predicted = values[-2] + d * ratio ** (-prev.order) if finite else None
-            out["checks"][name] = {
-                "order_prev": prev.order,
-                "value_prev": prev.extrapolated,
-                "e_prev": prev.rel_error,
-                "predicted_last": predicted,
-                "last": values[-1],
-                "value_new": new.extrapolated,
-                "true_e_prev_finest": abs(values[-2] / new.extrapolated - 1),
-            }
-    if nl2 is not None:
-        rho2 = nl2["K_B"] / nl2["K_B_tangent"]
-        out["rho2"] = rho2
-        out["e_rho"] = abs(rho2 / rho - 1)
-    out["e_total"] = out["e_along"] + out["e_across"] + (out["e_rho"] or 0.0)
-    return out
-
-
-def _read_study(files) -> dict:
-    """``(design, state) -> {"lin": line with the mesh sequences, "nl1", "nl2"}``; of
-    several lines with sequences the one with the most runs (the last of equals) wins."""
-    cases: dict = {}
-    for path in files:
-        for line in pathlib.Path(path).read_text().splitlines():
-            if not line.startswith("{"):
-                continue
-            d = json.loads(line)
-            c = cases.setdefault((tuple(d["design"]), d["state"]), {})
-            for key in ("nl1", "nl2"):
-                if key in d:
-                    c[key] = d[key]
-            if "along" in d:
-                size = len(d["along"]) + len(d["across"])
-                if "lin" not in c or size >= len(c["lin"]["along"]) + len(c["lin"]["across"]):
-                    c["lin"] = d
-    return cases
-
-
 def summary(args) -> None:
     """The convergence table of docs/shell_fe.md from ``study`` output files."""
     from bar_hinge.bend import moment_angle_slope, three_point_bend
 
-    cases = _read_study(args.files)
+    cases = read_study(args.files)
     print(
         "| design (N, lam, L0 mm) | state | bar-hinge K_B | linear FE K_B: coarse / along "
         "extrap. / + across | across correction (order; counts) | rho = K_NL/K_lin coarse "

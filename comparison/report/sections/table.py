@@ -6,10 +6,11 @@ from __future__ import annotations
 from bar_hinge.design import TABLE_DESIGNS
 
 from ...studies.fe_bend import level_size
+from ...studies.nl_mesh_study import SAME_RUN_RTOL
 from ...studies.table import design_label, table_study
 from ..config import ReportConfig
 from ..context import Context, Section
-from ..page import abs_pct, fixed, html_table, pct
+from ..page import DASH, abs_pct, fixed, html_table, pct
 
 KEY = "table"
 TITLE = "1. The Table: experiment, paper, bar-hinge and shell FE"
@@ -81,6 +82,57 @@ def _nonlinear_table(rows: list[dict]) -> str:
     return f"<table>{head}{''.join(body)}</table>"
 
 
+def _converged_table(rows: list[dict]) -> str:
+    """The stored mesh study's converged nonlinear FE K_B beside its check against this
+    report's coarse-mesh runs (:func:`comparison.studies.nl_mesh_study.study_rows`)."""
+    head = (
+        "<tr><th>design</th><th>state</th><th>converged nonlinear FE K_B / tangent / "
+        "secant</th><th>est. discretization error: along + across + nonlinear ratio = "
+        "total</th><th>across-strip correction</th><th>DOFs of the finest mesh</th>"
+        "<th>study vs this report's coarse-mesh K_B, linear / nonlinear</th></tr>"
+    )
+
+    def diff(x):
+        return DASH if x is None else f"{x:.1e}"
+
+    body = []
+    for r in rows:
+        label = design_label(*r["design"])
+        check = f"{diff(r.get('rel_diff_linear'))} / {diff(r.get('rel_diff_nonlinear'))}"
+        if r["status"] != "ok":
+            body.append(
+                f"<tr><td>{label}</td><td>{r['state']}</td><td colspan=4>not shown: "
+                f"{r['status']}</td><td>{check}</td></tr>"
+            )
+            continue
+        body.append(
+            f"<tr><td>{label}</td><td>{r['state']}</td>"
+            f"<td>{r['K_B_Nm_per_rad']:.4f} / {r['K_B_tangent_Nm_per_rad']:.4f} / "
+            f"{r['K_B_secant_Nm_per_rad']:.4f}</td>"
+            f"<td>{abs_pct(r['rel_error_along'])} + {abs_pct(r['rel_error_across'])} + "
+            f"{abs_pct(r['rel_error_rho'])} = {abs_pct(r['rel_error'])}</td>"
+            f"<td>{pct(r['across_correction'])}</td><td>{r['n_dofs_finest']}</td>"
+            f"<td>{check}</td></tr>"
+        )
+    return f"<table>{head}{''.join(body)}</table>"
+
+
+def _coarse_runs(fe_runs: dict) -> dict:
+    """``(design, state) -> (K_lin, K_NL)`` of this report's coarse-mesh FE runs [N m/rad]."""
+    out = {}
+    for key in TABLE_DESIGNS:
+        fe = fe_runs.get(design_label(*key))
+        if not fe:
+            continue
+        for state in (1, 0):
+            nl = fe[state].get("nonlinear")
+            out[(key, state)] = (
+                fe[state]["runs"][0]["K_B_Nm_per_rad"],
+                None if nl is None else nl["K_B_coarse_Nm_per_rad"],
+            )
+    return out
+
+
 def _values_table(rows: list[dict]) -> str:
     head = (
         "<tr><th rowspan=2>design</th><th colspan=3>experiment</th>"
@@ -149,6 +201,12 @@ def build(ctx: Context) -> Section:
         ],
         ctx.fig_dir / "snap_through.png",
     )
+    nonlinear = bool(rows) and rows[0].get("fe_nl_K_B1_Nm_per_rad") is not None
+    converged = []
+    if nonlinear:
+        from ...studies.nl_mesh_study import study_rows
+
+        converged = study_rows(TABLE_DESIGNS, _coarse_runs(study.fe_runs))
     sec = Section(KEY, TITLE)
     sec.html += [
         "<p>K_B in N m/rad. Bar-hinge K_B: slope of the moment-angle curve over 0-5 mm "
@@ -165,8 +223,19 @@ def build(ctx: Context) -> Section:
                 "is the along-strip error only (see the note above); the nonlinear FE run "
                 "time includes the linear mesh sequence its correction comes from.</p>",
                 _nonlinear_table(rows),
+                "<h3>Shell FE, nonlinear, mesh-converged (the stored mesh study)</h3>",
+                "<p>K_B in N m/rad. The converged nonlinear FE K_B and its discretization "
+                "error estimate, across the strips included, from the mesh study of "
+                "<code>docs/shell_fe.md</code> (up to 1.8M DOFs; stored in "
+                "<code>benchmarks/results/kresling_nl_study/</code>, not rerun by the "
+                "report: <code>benchmarks/bench_shell_kresling_nl.py study</code>). A value "
+                "is shown only where the study's coarse-mesh linear and nonlinear K_B equal "
+                "this report's own coarse-mesh runs to "
+                f"{SAME_RUN_RTOL:.0e} (last column), i.e. the study was made with the model "
+                "and mesh this report runs.</p>",
+                _converged_table(converged),
             ]
-            if rows and rows[0].get("fe_nl_K_B1_Nm_per_rad") is not None
+            if nonlinear
             else []
         ),
         "<h3>Moment against bending angle (paper Fig. 4a)</h3>",
@@ -184,6 +253,6 @@ def build(ctx: Context) -> Section:
             ]
         ),
     ]
-    sec.data = {"rows": rows, "fe_runs": study.fe_runs}
+    sec.data = {"rows": rows, "fe_runs": study.fe_runs, "converged_nonlinear": converged}
     sec.tables["table"] = rows
     return sec
