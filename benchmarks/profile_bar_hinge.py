@@ -39,6 +39,7 @@ import argparse
 import time
 
 import numpy as np
+from bench_bar_hinge import _kernels  # this folder is the script's sys.path[0]
 
 
 def _best(fn, repeats: int) -> float:
@@ -51,17 +52,6 @@ def _best(fn, repeats: int) -> float:
         fn()
         best = min(best, time.process_time() - t0)
     return best
-
-
-def _kernels() -> list[str]:
-    try:
-        from bar_hinge.structure import element_kernel
-    except ImportError:
-        return ["numpy"]
-    from importlib.util import find_spec
-
-    del element_kernel
-    return ["numpy", "numba"] if find_spec("numba") is not None else ["numpy"]
 
 
 def _kernel(name: str):
