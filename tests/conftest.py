@@ -22,6 +22,13 @@ import pytest
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
+# h5py (meshio's XDMF reader, used by tests to read files back) cannot initialise in a
+# process that has imported dolfinx.fem.petsc while numba is installed (ffcx imports numba;
+# h5py then fails with "ValueError: Not a datatype"); loaded first, it works
+# (docs/meshes.md).  The FE tests run in this process before the mesh tests.
+if importlib.util.find_spec("h5py") is not None:
+    import h5py  # noqa: F401
+
 #: Packages of the ``fe`` extra that the FE tests need.
 FE_PACKAGES = ("dolfinx_solver", "gmsh", "meshio", "pyvista", "matplotlib", "mpi4py")
 #: Test directories whose every test needs the FE stack.
