@@ -31,8 +31,12 @@ Contact between facets is not modelled (``docs/shell_fe_snap.md``).
 
 from __future__ import annotations
 
+import hashlib
+import json
+import os
 import time
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -126,6 +130,10 @@ class FESnapResult:
         Wall time, meshing included [s].
     vertex_size : float or None
         Element length at the ring vertices [m] (None: not graded).
+    switches : tuple of dict
+        The branch switches (:func:`_switch_branch`): where the followed branch lost
+        stability, the shortening, the forces before and after, the eigenvalues, the
+        pivot counts and the energies.
     """
 
     complete: bool
@@ -149,6 +157,119 @@ class FESnapResult:
     strip_width: float
     runtime: float
     vertex_size: float | None = None
+    switches: tuple = ()
+
+
+def _switch_branch(
+    problem, lam, lam_to, neg, amplitude, shortening, force_of, failure=None, verbose=False
+) -> dict:
+    """From the state of ``problem`` at ``lam`` (``neg`` negative pivots; or 0 where the
+    arc length failed, ``failure`` its message) to a stable state at the prescribed
+    shortening ``lam_to`` (``lam`` after a loss of stability, a little more after a
+    failure): the ``neg + 2`` eigenpairs of the tangent nearest 0 at ``lam``, the state
+    perturbed along the lowest eigenvector (largest nodal translation ``amplitude`` [m],
+    the sign of lower energy) with the prescribed values at ``lam_to``, the energy
+    minimized there (:func:`shell_fe.branch_switching.descend_to_stable`).  Returns a
+    record (keys named with their units); on failure the state is left at ``lam``."""
+    from .branch_switching import descend_to_stable, lowest_eigenpairs
+
+    u_c, F_c = shortening(problem), force_of(problem)
+    record = {
+        "u_mm": 1e3 * u_c,
+        "F_before_N": F_c,
+        "negative_pivots_before": int(neg),
+        "amplitude_mm": 1e3 * amplitude,
+        "after_failure": failure,
+    }
+    try:
+        eig = lowest_eigenpairs(problem, int(neg) + 2)
+    except RuntimeError as exc:
+        record.update(converged=False, reason=str(exc), iterations=0, negative_pivots=neg)
+        return record
+    record["eigenvalues"] = [float(v) for v in eig.values]
+    saved = problem.w.x.array.copy()
+    if lam_to != lam:
+        # the tangent predictor to lam_to (the prescribed increment lifted), from which the
+        # descent starts (a bare move of the prescribed dofs is a large local strain)
+        problem._factor(problem.tangent())
+        problem._tangent_predictor(lam, lam_to)
+    res = descend_to_stable(
+        problem,
+        lam_to,
+        eig.vectors[0],
+        amplitude,
+        eigenvalue=float(eig.values[0]),
+        verbose=verbose,
+    )
+    if not res.converged:
+        problem.w.x.array[:] = saved
+        problem.w.x.scatter_forward()
+    record.update(
+        converged=res.converged,
+        iterations=res.iterations,
+        sign=res.sign,
+        energy_before_J=res.energy_start,
+        energy_after_J=res.energy_end,
+    )
+    if not res.converged:
+        record.update(reason="the energy descent did not converge", negative_pivots=neg)
+        return record
+    record.update(
+        reason="",
+        negative_pivots=int(problem.negative_pivots()),
+        F_after_N=force_of(problem),
+        u_after_mm=1e3 * shortening(problem),
+    )
+    return record
+
+
+#: Version of the checkpoint layout (part of the fingerprint).
+CHECKPOINT_VERSION = 1
+
+
+def _fingerprint(problem, **settings) -> str:
+    """SHA-256 of the settings of a snap and of its mesh (geometry, cells, dof count)."""
+    comm = problem.shell_mesh.mesh.comm
+    if comm.size > 1:
+        raise ValueError(
+            "checkpoint: a checkpointed FE snap runs serially only (the state vector is "
+            f"per rank and partition); got {comm.size} ranks"
+        )
+    msh = problem.shell_mesh.mesh
+    h = hashlib.sha256()
+    h.update(repr(sorted((k, repr(v)) for k, v in settings.items())).encode())
+    h.update(repr((CHECKPOINT_VERSION, problem.n_dofs)).encode())
+    h.update(np.ascontiguousarray(msh.geometry.x).tobytes())
+    h.update(np.ascontiguousarray(msh.geometry.dofmap).tobytes())
+    return h.hexdigest()
+
+
+def _read_checkpoint(path, fingerprint: str):
+    """The checkpoint at ``path`` (a dict of arrays), None if there is none; ValueError if
+    it was written for another mesh, design or options."""
+    path = Path(path)
+    if not path.exists():
+        return None
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            ck = {k: data[k] for k in data.files}
+    except (OSError, ValueError) as exc:
+        raise ValueError(f"checkpoint {path}: cannot be read ({exc})") from None
+    if str(ck.get("fingerprint")) != fingerprint:
+        raise ValueError(
+            f"checkpoint {path} was written for another mesh, design or options (its "
+            "fingerprint differs); remove it or give another --checkpoint path"
+        )
+    return ck
+
+
+def _write_checkpoint(path, **arrays) -> None:
+    """Write the checkpoint atomically (a temporary file in the same folder, renamed)."""
+    path = Path(path)
+    tmp = path.with_name(path.name + ".tmp")
+    with open(tmp, "wb") as f:
+        np.savez(f, **arrays)
+    os.replace(tmp, path)
 
 
 def snap_scene(
@@ -312,6 +433,11 @@ def kresling_snap_fe(
     newton=None,
     arc=None,
     switch_fraction: float = 0.1,
+    branch_switching: bool = True,
+    max_switches: int = 12,
+    switch_amplitude: float = 0.5e-3,
+    switch_step: float = 0.005,
+    checkpoint=None,
     allow_partial: bool = False,
     vtk_path=None,
     comm=None,
@@ -412,6 +538,7 @@ def kresling_snap_fe(
     )
     options = options or KRESLING_OPTIONS
     energies: list[np.ndarray] = []
+    switches: list[dict] = []
     frames: list[tuple[float, np.ndarray]] = []
 
     def shortening(prob) -> float:
@@ -454,9 +581,45 @@ def kresling_snap_fe(
         n_dofs = problem.n_dofs
         iterations = cutbacks = 0
         ending = "complete"
+        ck = None
+        if checkpoint is not None:
+            fingerprint = _fingerprint(
+                problem,
+                design=design,
+                method=method,
+                stroke_factor=stroke_factor,
+                n_steps=n_steps,
+                h=h,
+                strip_width=strip_width,
+                stiffness=stiffness,
+                facet_bending_factor=facet_bending_factor,
+                min_elements_across=min_elements_across,
+                strip_along=strip_along,
+                vertex_size=vertex_size,
+                membrane=membrane,
+                options=options,
+                newton=newton,
+                arc=None if arc is None else replace(arc, max_steps=1, verbose=False),
+                switch_fraction=switch_fraction,
+                branch_switching=branch_switching,
+                max_switches=max_switches,
+                switch_amplitude=switch_amplitude,
+                switch_step=switch_step,
+            )
+            ck = _read_checkpoint(checkpoint, fingerprint)
+        if ck is not None:
+            problem.w.x.array[:] = ck["w"]
+            problem.w.x.scatter_forward()
+            energies.extend(list(ck["energies"]))
+            switches.extend(json.loads(str(ck["switches"])))
+            iterations, cutbacks = int(ck["iterations"]), int(ck["cutbacks"])
+            lam_1 = float(ck["lam"])
+            u, force = np.array(ck["u"], dtype=float), np.array(ck["F"], dtype=float)
+            negs = np.array(ck["negative_pivots"], dtype=int)
         try:
-            path = problem.solve_path(newton, on_step=keep)
-            iterations, cutbacks = int(path.iterations.sum()), path.cutbacks
+            if ck is None:
+                path = problem.solve_path(newton, on_step=keep)
+                iterations, cutbacks = int(path.iterations.sum()), path.cutbacks
         except SolverError:
             # a displacement step that cannot be followed (the path turns back in u):
             # the arc length goes on from the last converged state
@@ -464,40 +627,175 @@ def kresling_snap_fe(
                 raise
             problem.w.x.array[:] = states[-1]
             problem.w.x.scatter_forward()
-        lam_1 = first["lam"][-1]
-        u = np.array(first["lam"]) * u_first
-        force = np.array(first["F"])
-        negs = np.array(first["neg"], dtype=int)
+        if ck is None:
+            lam_1 = first["lam"][-1]
+            u = np.array(first["lam"]) * u_first
+            force = np.array(first["F"])
+            negs = np.array(first["neg"], dtype=int)
         if not displacement:
             # phase 2: arc length with lambda scaling the prescribed shortening, from the
-            # last converged state (the top plate stays flat and level: no tilt)
+            # last converged state (the top plate stays flat and level: no tilt); where the
+            # followed branch loses stability, the stable state at the same shortening
+            # (branch switching, :mod:`shell_fe.branch_switching`), then on
             arc = replace(arc or ArcLengthOptions(1.0), arc_length=stroke / n_steps)
-            track = {"best": 0.0, "back": 0}
+            track = {"best": 0.0, "back": 0, "end": False}
 
             def stop(prob, lam) -> bool:
                 # the end of the stroke, or the path turning back in u for 3 steps
                 uu = lam * u_first
                 track["back"] = track["back"] + 1 if uu < track["best"] else 0
                 track["best"] = max(track["best"], uu)
-                return uu >= u_max or track["back"] >= TURN_STEPS
+                track["end"] = uu >= u_max or track["back"] >= TURN_STEPS
+                return track["end"]
 
-            try:
-                apath = solve_arc_length(
-                    problem,
-                    arc,
-                    {"u": shortening, "F": force_of},
-                    stop=stop,
-                    on_step=lambda k, lam, prob: rec(k, lam, prob) if k else None,
-                    start=(lam_1, states[-1] - states[-2], lam_1 - first["lam"][-2]),
-                    control="displacement",
+            seg_u, seg_F, seg_neg = [], [], []
+            cur: list[tuple] = []
+            if ck is None:
+                start = (lam_1, states[-1] - states[-2], lam_1 - first["lam"][-2])
+                resume = None
+                arc_steps = 0
+            else:
+                dw = np.asarray(ck["dw"])
+                start = (lam_1, dw if len(dw) else None, float(ck["dlam"]))
+                resume = (
+                    None if not np.isfinite(ck["dl"]) else (float(ck["dl"]), float(ck["r_ref"]))
                 )
-                ending = "complete"
-            except SolverError as exc:
-                if not allow_partial:
-                    raise
-                apath = exc.partial
-                ending = f"stopped: {exc}"
-            u_end, F_end = apath.load_factor[-1] * u_first, apath.probes["F"][-1]
+                arc_steps = int(ck["arc_steps"])
+                track.update(json.loads(str(ck["track"])))
+            base = {"iterations": iterations, "cutbacks": cutbacks, "arc_steps": arc_steps}
+
+            def save(lam, dw, dlam, dl, r_ref, it_sum, cb_sum, steps) -> None:
+                if checkpoint is None:
+                    return
+                _write_checkpoint(
+                    checkpoint,
+                    fingerprint=fingerprint,
+                    w=problem.w.x.array,
+                    lam=lam,
+                    dw=np.zeros(0) if dw is None else dw,
+                    dlam=dlam,
+                    dl=dl,
+                    r_ref=r_ref,
+                    u=np.concatenate([u, seg_u, [c[0] for c in cur]]),
+                    F=np.concatenate([force, seg_F, [c[1] for c in cur]]),
+                    negative_pivots=np.concatenate([negs, seg_neg, [c[2] for c in cur]]).astype(
+                        int
+                    ),
+                    energies=np.array(energies),
+                    switches=json.dumps(switches),
+                    iterations=it_sum,
+                    cutbacks=cb_sum,
+                    arc_steps=steps,
+                    track=json.dumps(track),
+                )
+
+            def on_state(st: dict) -> None:
+                cur.append((st["lam"] * u_first, force_of(problem), st["negative_pivots"]))
+                base["iterations"] += st["iterations"]
+                save(
+                    st["lam"],
+                    st["dw"],
+                    st["dlam"],
+                    st["dl"],
+                    st["r_ref"],
+                    base["iterations"],
+                    base["cutbacks"] + st["cutbacks"],
+                    base["arc_steps"] + len(cur),
+                )
+
+            if ck is None:
+                save(start[0], start[1], start[2], float("nan"), float("nan"), iterations,
+                     cutbacks, arc_steps)  # fmt: skip
+            last = None
+            ending = "complete"
+            while True:
+                cur.clear()
+                base.update(iterations=iterations, cutbacks=cutbacks, arc_steps=arc_steps)
+                try:
+                    apath = solve_arc_length(
+                        problem,
+                        replace(arc, max_steps=max(1, arc.max_steps - arc_steps)),
+                        {"u": shortening, "F": force_of},
+                        stop=stop,
+                        on_step=lambda k, lam, prob: rec(k, lam, prob) if k else None,
+                        start=start,
+                        control="displacement",
+                        stop_unstable=branch_switching,
+                        on_state=on_state,
+                        resume=resume,
+                    )
+                    failure = None
+                except SolverError as exc:
+                    apath, failure = exc.partial, exc
+                resume = None
+                cur.clear()
+                last = apath
+                seg_u.extend(apath.load_factor[1:] * u_first)
+                seg_F.extend(apath.probes["F"][1:])
+                seg_neg.extend(apath.negative_pivots[1:])
+                iterations += int(apath.iterations.sum())
+                cutbacks += apath.cutbacks
+                arc_steps += len(apath.load_factor) - 1
+                lam_c = float(apath.load_factor[-1])
+                neg_c = int(apath.negative_pivots[-1])
+                lam_to = lam_c
+                if failure is not None:
+                    if not branch_switching or len(switches) >= max_switches:
+                        if not allow_partial:
+                            raise failure
+                        ending = f"stopped: {failure}"
+                        break
+                    # the arc length cannot go on from a stable state: a fold in u or a
+                    # bifurcation it does not pass; the stable state a little further on
+                    lam_to = lam_c + switch_step * stroke / u_first
+                elif track["end"] or arc_steps >= arc.max_steps or neg_c == 0:
+                    break
+                # the branch lost stability at lam_c: the stable state at this shortening
+                if len(switches) >= max_switches:
+                    ending = f"unstable after {max_switches} branch switches"
+                    break
+                neg_now = neg_c
+                first_switch = True
+                while (neg_now > 0 or first_switch) and len(switches) < max_switches:
+                    record = _switch_branch(
+                        problem,
+                        lam_c,
+                        lam_to,
+                        neg_now,
+                        switch_amplitude,
+                        shortening,
+                        force_of,
+                        failure=None if failure is None else str(failure),
+                        verbose=arc.verbose,
+                    )
+                    first_switch = False
+                    switches.append(record)
+                    iterations += record["iterations"]
+                    if not record["converged"]:
+                        break
+                    lam_c = lam_to
+                    neg_now = record["negative_pivots"]
+                    rec(-1, lam_c, problem)
+                    seg_u.append(lam_c * u_first)
+                    seg_F.append(record["F_after_N"])
+                    seg_neg.append(neg_now)
+                if neg_now != 0 or not switches[-1]["converged"]:
+                    ending = (
+                        f"branch switching failed at u = {lam_c * u_first * 1e3:.3f} mm "
+                        f"({switches[-1]['reason']})"
+                    )
+                    if not allow_partial:
+                        raise SolverError(
+                            f"FE snap: {ending}; F = {force_of(problem):.4g} N, "
+                            f"{neg_c} negative pivots on the followed branch"
+                        )
+                    break
+                track["back"] = 0
+                start = (lam_c, None, 0.0)  # tangent predictor from the stable state
+                save(lam_c, None, 0.0, float("nan"), float("nan"), iterations, cutbacks,
+                     arc_steps)  # fmt: skip
+            u_end = seg_u[-1] if seg_u else lam_1 * u_first
+            F_end = seg_F[-1] if seg_F else force[-1]
             if ending == "complete" and u_end < u_max:
                 ending = (
                     f"turned back in u at {track['best'] * 1e3:.3f} mm"
@@ -507,23 +805,20 @@ def kresling_snap_fe(
             if u_end < u_max and not allow_partial:
                 why = (
                     f"the path turns back in u at {track['best'] * 1e3:.3f} mm "
-                    "(a bifurcation of the symmetric path when the tangent has more than one "
-                    "negative pivot; branch switching is not implemented)"
+                    "(a limit point in u or a bifurcation of the symmetric path)"
                     if track["back"] >= TURN_STEPS
                     else f"the arc length ended after {arc.max_steps} steps"
                 )
                 raise SolverError(
                     f"FE snap: {why}; last state u = {u_end * 1e3:.3f} mm of "
                     f"{u_max * 1e3:.3f} mm, F = {F_end:.4g} N, "
-                    f"{int(apath.negative_pivots[-1])} negative pivots, step "
-                    f"{len(apath.load_factor) - 1} of the arc length, last arc length "
-                    f"{apath.arc_lengths[-1]:.3g} m, residual {apath.residuals[-1]:.3e}"
+                    f"{int(seg_neg[-1]) if seg_neg else 0} negative pivots, "
+                    f"{arc_steps} arc-length steps, last arc length "
+                    f"{last.arc_lengths[-1]:.3g} m, residual {last.residuals[-1]:.3e}"
                 )
-            u = np.concatenate([u, apath.load_factor[1:] * u_first])
-            force = np.concatenate([force, apath.probes["F"][1:]])
-            iterations += int(apath.iterations.sum())
-            cutbacks += apath.cutbacks
-            negs = np.concatenate([negs, apath.negative_pivots[1:]])
+            u = np.concatenate([u, np.array(seg_u, dtype=float)])
+            force = np.concatenate([force, np.array(seg_F, dtype=float)])
+            negs = np.concatenate([negs, np.array(seg_neg, dtype=int)])
     finally:
         problem.destroy()
     if frames:
@@ -555,6 +850,7 @@ def kresling_snap_fe(
         strip_width=strip_width,
         runtime=time.perf_counter() - t0,
         vertex_size=vertex_size,
+        switches=tuple(switches),
     )
 
 

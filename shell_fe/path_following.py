@@ -306,6 +306,9 @@ def solve_arc_length(
     on_step: Callable[[int, float, object], None] | None = None,
     start: tuple | None = None,
     control: str = "load",
+    stop_unstable: bool = False,
+    on_state: Callable[[dict], None] | None = None,
+    resume: tuple | None = None,
 ) -> ArcLengthPath:
     """Follow the equilibrium path of ``problem`` under ``lambda f_ext`` from ``w = 0``.
 
@@ -327,7 +330,8 @@ def solve_arc_length(
         ``problem`` (in equilibrium, or nearly, under ``lam_0 f_ext``) with the previous
         increment ``dw_prev`` (the local array of ``problem.w``, owned and ghost entries)
         and ``dlam_prev`` for the secant predictor; its arc length is then
-        ``options.arc_length``.  Default: from ``w = 0``, ``lambda = 0``.
+        ``options.arc_length``.  ``dw_prev = None``: the first step uses the tangent
+        predictor (``lambda`` increasing).  Default: from ``w = 0``, ``lambda = 0``.
     control : {"load", "displacement"}
         ``"load"``: ``lambda`` scales the loads (homogeneous supports only).
         ``"displacement"``: ``lambda`` scales the prescribed values of the supports (the
@@ -336,6 +340,19 @@ def solve_arc_length(
         values at ``lambda = 1``) uses ``K_fc g`` by a forward difference of the internal
         forces (step ``1e-7 max(|w|_inf, |g|_inf) / |g|_inf``; one extra residual
         assembly per iteration, the residual itself is exact).
+    stop_unstable : bool
+        End the path at the first converged state whose tangent has a negative pivot
+        (that state included; for branch switching, :mod:`shell_fe.branch_switching`).
+    on_state : callable, optional
+        ``on_state(state)`` after every converged step (after ``on_step``), ``state`` a
+        dict with what a continuation needs to repeat the rest of the path exactly:
+        ``k``, ``lam``, ``dw`` (the last increment, local array), ``dlam``, ``dl`` (the
+        arc length of the next step), ``r_ref``, ``cutbacks`` (so far), ``iterations``
+        (of the step), ``negative_pivots`` (of the state).
+    resume : tuple, optional
+        ``(dl, r_ref)`` from such a state (with ``start=(lam, dw, dlam)``): the next arc
+        length and the residual scale, so that the continued path is the one the
+        uninterrupted run would have followed.
 
     Raises
     ------
@@ -389,9 +406,10 @@ def solve_arc_length(
     lam_n = 0.0
     if start is not None:
         lam_n, dw0, dlam_prev = float(start[0]), start[1], float(start[2])
-        Dw_prev = w.duplicate()
-        with Dw_prev.localForm() as loc:
-            loc.array[:] = np.asarray(dw0)[: len(loc.array)]
+        if dw0 is not None:
+            Dw_prev = w.duplicate()
+            with Dw_prev.localForm() as loc:
+                loc.array[:] = np.asarray(dw0)[: len(loc.array)]
 
     def udot(a, b) -> float:
         tmp.pointwiseMult(a, mask)
@@ -420,6 +438,8 @@ def solve_arc_length(
     dl = dl0
     dl_min = dl0 / 2**options.max_cutbacks
     r_ref = 0.0
+    if resume is not None:
+        dl, r_ref = float(resume[0]), float(resume[1])
     cutbacks = 0
     try:
         neg_n = ldl.factor(problem.tangent())  # at the reference state
@@ -486,12 +506,31 @@ def solve_arc_length(
                 )
             if on_step is not None:
                 on_step(k, lam, problem)
-            if stop is not None and stop(problem, lam):
-                break
-            dl = min(
+            dl_next = min(
                 dl * min(2.0, math.sqrt(options.desired_iterations / max(spent, 1))),
                 options.max_arc_factor * dl0,
             )
+            if on_state is not None:
+                with Dw_prev.localForm() as loc:
+                    dw_local = loc.array.copy()
+                on_state(
+                    {
+                        "k": k,
+                        "lam": lam,
+                        "dw": dw_local,
+                        "dlam": dlam_prev,
+                        "dl": dl_next,
+                        "r_ref": r_ref,
+                        "cutbacks": cutbacks,
+                        "iterations": spent,
+                        "negative_pivots": neg_n,
+                    }
+                )
+            if stop is not None and stop(problem, lam):
+                break
+            if stop_unstable and neg_n > 0:
+                break
+            dl = dl_next
     finally:
         for v in (dw_t, dw_r, Dw, tmp, w_n, mask):
             v.destroy()

@@ -1,0 +1,367 @@
+"""Leaving an unstable equilibrium of a :class:`shell_fe.nonlinear.NonlinearShell`.
+
+Used by the FE snap (:mod:`shell_fe.kresling_snap_nl`) where the displacement-controlled
+path of the N-fold symmetric module loses stability (several negative pivots at once: a
+multiple bifurcation; or one at a turn in the prescribed displacement).  Under
+displacement control a quasi-static test follows stable states only: where the followed
+branch loses stability at a shortening ``u``, the module moves at that fixed ``u`` to a
+stable state (on a secondary branch close by when the bifurcation is supercritical, a
+dynamic jump to a distant one otherwise).  This module finds that state:
+
+* :func:`lowest_eigenpairs`: the eigenvalues of the tangent nearest a shift (SLEPc
+  Krylov-Schur, shift-and-invert with a MUMPS Cholesky, Hermitian problem), the Dirichlet
+  rows made harmless (their unit diagonal replaced by a value far above the spectrum of
+  interest, so that they never appear among the eigenvalues near 0);
+* :func:`descend_to_stable`: from the unstable state perturbed along the most negative
+  eigenvector (both signs tried, the lower energy kept), a Levenberg-Marquardt minimization
+  of the strain energy at the fixed prescribed values: ``(K + mu |diag K|) dx = -R`` with
+  ``mu`` raised until the shifted matrix has no negative pivot and until a step lowers the
+  energy (or, near the minimum, where energy differences are round-off, the residual),
+  lowered after every accepted step (to ``mu = 0``: Newton); converged when
+  ``|R| <= rtol |f_int|`` and the tangent there has no negative pivot (a stable state, a
+  local minimum of the energy at the prescribed values).
+
+``nonlinear.py`` is used through its public methods and not modified.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["DescentResult", "Eigenpairs", "descend_to_stable", "lowest_eigenpairs"]
+
+
+@dataclass(frozen=True, eq=False)
+class Eigenpairs:
+    """Eigenvalues of the tangent nearest the shift, ascending, and their eigenvectors.
+
+    Attributes
+    ----------
+    values : (k,) array
+        Eigenvalues ``mu`` of ``K x = mu |diag K| x`` (dimensionless).
+    vectors : list of (n_local,) arrays
+        Local arrays (owned and ghost entries, as ``problem.w.x.array``), ``B``-normalized,
+        0 on the prescribed dofs.
+    """
+
+    values: np.ndarray
+    vectors: list
+
+
+@dataclass(frozen=True)
+class DescentResult:
+    """Outcome of :func:`descend_to_stable`.
+
+    Attributes
+    ----------
+    converged : bool
+    negative_pivots : int
+        Negative pivots of the tangent at the final state (-1 if not converged).
+    iterations : int
+    energy_start, energy_end : float
+        Strain energy at the unstable state and at the final one [J].
+    sign : float
+        The sign of the eigenvector perturbation that was kept.
+    amplitude : float
+        Largest nodal translation of the perturbation [m].
+    eigenvalue : float
+        The eigenvalue of the perturbation mode.
+    """
+
+    converged: bool
+    negative_pivots: int
+    iterations: int
+    energy_start: float
+    energy_end: float
+    sign: float
+    amplitude: float
+    eigenvalue: float
+
+
+def _prescribed_rows(problem, A) -> np.ndarray:
+    rstart, _ = A.getOwnershipRange()
+    owned = [np.asarray(p.owned, dtype=np.int64) for _, _, p in problem.prescribed]
+    rows = np.unique(np.concatenate(owned)) if owned else np.zeros(0, dtype=np.int64)
+    return (rows + rstart).astype(np.int32)
+
+
+def lowest_eigenpairs(
+    problem, n: int = 4, *, shift: float = 0.0, tol: float = 1e-7, max_it: int = 1000
+) -> Eigenpairs:
+    """The ``n`` eigenpairs of ``K x = mu |diag K| x`` nearest ``shift`` (the tangent ``K``
+    at the current state; the negative ``mu`` are as many as the negative pivots of ``K``).
+
+    Parameters
+    ----------
+    problem : shell_fe.nonlinear.NonlinearShell
+    n : int
+        Number of eigenpairs (>= 1).
+    shift : float
+        The shift of shift-and-invert (the eigenvalues nearest it on the real axis).
+    tol : float
+        Relative residual tolerance of SLEPc.
+
+    Raises
+    ------
+    ValueError
+        If ``n < 1``.
+    RuntimeError
+        If fewer than ``n`` eigenpairs converge.
+    """
+    import dolfinx_solver  # noqa: F401
+    from dolfinx import fem
+    from slepc4py import SLEPc
+
+    if not (isinstance(n, int) and n >= 1):
+        raise ValueError(f"n must be an integer >= 1, got {n!r}")
+    A = problem.tangent().copy()
+    rows = _prescribed_rows(problem, A)
+    A.zeroRowsColumns(rows, diag=1.0)
+    # B = |diag K| (1 on the prescribed rows): K x = mu B x is scale-free (a rotation and a
+    # translation dof weigh alike, and the many decoupled soft rotation modes sit at mu ~ 1
+    # instead of near 0) and has the inertia of K (Sylvester, B > 0)
+    d = A.getDiagonal()
+    d.abs()
+    B = A.duplicate(copy=False)
+    B.zeroEntries()
+    B.setDiagonal(d)
+    B.assemble()
+    d.destroy()
+    A.zeroRowsColumns(rows, diag=1e6)  # mu = 1e6 on the prescribed rows: far from 0
+    comm = A.getComm()
+    eps = SLEPc.EPS().create(comm)
+    try:
+        eps.setOperators(A, B)
+        eps.setProblemType(SLEPc.EPS.ProblemType.GHEP)
+        eps.setType(SLEPc.EPS.Type.KRYLOVSCHUR)
+        eps.setDimensions(n, max(2 * n + 1, n + 15))
+        eps.setWhichEigenpairs(SLEPc.EPS.Which.TARGET_REAL)
+        eps.setTarget(shift)
+        st = eps.getST()
+        st.setType(SLEPc.ST.Type.SINVERT)
+        st.setShift(shift)
+        ksp = st.getKSP()
+        ksp.setType("preonly")
+        pc = ksp.getPC()
+        pc.setType("cholesky")
+        pc.setFactorSolverType("mumps")
+        eps.setTolerances(tol, max_it)
+        eps.solve()
+        nconv = eps.getConverged()
+        if nconv < n:
+            raise RuntimeError(
+                f"lowest_eigenpairs: {nconv} of {n} eigenpairs converged (shift {shift})"
+            )
+        vr = A.createVecRight()
+        pairs = []
+        for i in range(n):  # the n nearest the shift (SLEPc's order)
+            val = eps.getEigenpair(i, vr)
+            f = fem.Function(problem.V)
+            vr.copy(f.x.petsc_vec)
+            f.x.scatter_forward()
+            arr = f.x.array.copy()
+            for _, _, p in problem.prescribed:
+                arr[p.dofs] = 0.0  # exactly (the eigensolver leaves round-off there)
+            pairs.append((float(np.real(val)), arr))
+        vr.destroy()
+    finally:
+        eps.destroy()
+        A.destroy()
+        B.destroy()
+    pairs.sort(key=lambda p: p[0])
+    return Eigenpairs(np.array([p[0] for p in pairs]), [p[1] for p in pairs])
+
+
+class _Energy:
+    """Total strain energy of the current state (the compiled form, summed over ranks)."""
+
+    def __init__(self, problem) -> None:
+        from dolfinx import fem
+
+        from .nonlinear_kinematics import nonlinear_energy
+
+        msh = problem.shell_mesh.mesh
+        energy = sum(nonlinear_energy(problem.w, msh, problem.fields, problem.options).values())
+        self.form = fem.form(energy)
+        self.comm = msh.comm
+
+    def __call__(self) -> float:
+        from dolfinx.fem import assemble_scalar
+        from mpi4py import MPI
+
+        return float(self.comm.allreduce(assemble_scalar(self.form), op=MPI.SUM))
+
+
+def _translation_max(problem, arr: np.ndarray) -> float:
+    from mpi4py import MPI
+
+    V = problem.V
+    n_owned = V.dofmap.index_map.size_local * V.dofmap.index_map_bs
+    _, parent = V.sub(0).collapse()
+    parent = np.asarray(parent, dtype=np.int64).ravel()
+    parent = parent[parent < n_owned]
+    comm = problem.shell_mesh.mesh.comm
+    local = float(np.max(np.abs(arr[parent]))) if len(parent) else 0.0
+    return float(comm.allreduce(local, op=MPI.MAX))
+
+
+def descend_to_stable(
+    problem,
+    lam: float,
+    mode: np.ndarray,
+    amplitude: float,
+    *,
+    eigenvalue: float = float("nan"),
+    rtol: float = 1e-9,
+    max_iterations: int = 400,
+    verbose: bool = False,
+) -> DescentResult:
+    """Move the current (unstable) state of ``problem`` at fixed ``lambda`` to a stable one.
+
+    Parameters
+    ----------
+    problem : shell_fe.nonlinear.NonlinearShell
+        In equilibrium (or nearly) at ``lambda`` (its prescribed values in ``w``); on
+        return it holds the final state (the start state if not converged).
+    lam : float
+        The load factor; the loads are ``lam f_ext`` (0 under displacement control).
+    mode : array
+        The perturbation direction (a local array as ``problem.w.x.array``; 0 on the
+        prescribed dofs), e.g. the most negative eigenvector of the tangent.
+    amplitude : float
+        Largest nodal translation of the perturbation [m].
+    rtol : float
+        Convergence: ``|R|_2 <= rtol |f_int|_2`` (the free rows; ``f_int`` on all rows, i.e.
+        the reactions included) and no negative pivot there.
+
+    Returns
+    -------
+    DescentResult
+    """
+    from petsc4py import PETSc
+
+    from .nonlinear import _StepFailure
+
+    w = problem.w
+    start = w.x.array.copy()
+    mode = np.asarray(mode, dtype=float)
+    rms = _translation_max(problem, mode)
+    if not rms > 0:
+        raise ValueError("descend_to_stable: the mode has no translation part")
+    energy = _Energy(problem)
+    e_start = energy()
+
+    def residual_norms():
+        f = problem.internal_force()
+        scale = float(f.norm())
+        f.destroy()
+        b = problem.residual(lam)
+        return b, float(b.norm()), scale
+
+    # the sign with the lower energy
+    trial = []
+    for sign in (1.0, -1.0):
+        w.x.array[:] = start + sign * (amplitude / rms) * mode
+        w.x.scatter_forward()
+        trial.append((energy(), sign))
+    e_cur, sign = min(trial)
+    w.x.array[:] = start + sign * (amplitude / rms) * mode
+    w.x.scatter_forward()
+    ksp = PETSc.KSP().create(problem.shell_mesh.mesh.comm)
+    ksp.setType("preonly")
+    ksp.getPC().setType("cholesky")
+    ksp.getPC().setFactorSolverType("mumps")
+    inf = PETSc.NormType.NORM_INFINITY
+    mu, mu_min = 1e-3, 1e-9
+    it = 0
+    converged = False
+    neg_end = -1
+    dx = w.x.petsc_vec.duplicate()
+    try:
+        b, rnorm, scale = residual_norms()
+        while it < max_iterations:
+            it += 1
+            near = rnorm <= rtol * scale
+            if near:
+                mu = 0.0  # converged in the residual: the stability check (mu = 0)
+            A = problem.tangent()
+            if mu > 0:
+                d = A.getDiagonal()
+                d.abs()
+                d.scale(mu)
+                A.setDiagonal(d, addv=PETSc.InsertMode.ADD_VALUES)
+                d.destroy()
+            ksp.setOperators(A)
+            pc = ksp.getPC()
+            pc.setFactorSetUpSolverType()
+            F = pc.getFactorMatrix()
+            F.setMumpsIcntl(13, 1)
+            F.setMumpsIcntl(24, 1)
+            try:
+                ksp.setUp()
+                bad = F.getMumpsInfog(1) < 0 or F.getMumpsInfog(28) > 0
+            except PETSc.Error:
+                bad = True
+            neg = -1 if bad else int(F.getMumpsInfog(12))
+            if near:
+                converged = neg == 0
+                neg_end = neg
+                break  # a stable state, or a saddle (not converged: the caller decides)
+            if bad or neg > 0:
+                mu = max(4.0 * mu, mu_min) if mu > 0 else mu_min
+                continue
+            b.scale(-1.0)
+            ksp.solve(b, dx)
+            b.scale(-1.0)
+            saved = w.x.array.copy()
+            w.x.petsc_vec.axpy(1.0, dx)
+            w.x.scatter_forward()
+            e_new = energy()
+            b_new, r_new, scale = residual_norms()
+            dnorm = float(dx.norm(inf))
+            wnorm = float(w.x.petsc_vec.norm(inf))
+            # accept a lower energy; near the minimum (mu = 0) energy differences are below
+            # round-off: a smaller residual is accepted there
+            ok = math.isfinite(e_new) and (
+                e_new < e_cur + 1e-12 * abs(e_cur) or (r_new < rnorm and r_new < 1e-3 * scale)
+            )
+            if verbose and problem.shell_mesh.mesh.comm.rank == 0:
+                print(
+                    f"  descent it {it}: mu {mu:.2e} E {e_new:.9e} ({'ok' if ok else 'no'}) "
+                    f"|R| {r_new:.3e} / {scale:.3e} |dx| {dnorm:.3e} |w| {wnorm:.3e}",
+                    flush=True,
+                )
+            if ok:
+                b.destroy()
+                b, rnorm, e_cur = b_new, r_new, e_new
+                mu = 0.0 if mu / 3 < mu_min else mu / 3
+            else:
+                b_new.destroy()
+                w.x.array[:] = saved
+                w.x.scatter_forward()
+                mu = max(4.0 * mu, mu_min)
+            if mu > 1e12:
+                break
+        b.destroy()
+    except _StepFailure:
+        converged = False
+    finally:
+        ksp.destroy()
+        dx.destroy()
+    if not converged:
+        w.x.array[:] = start
+        w.x.scatter_forward()
+        e_cur = e_start
+    return DescentResult(
+        converged=converged,
+        negative_pivots=neg_end,
+        iterations=it,
+        energy_start=e_start,
+        energy_end=e_cur,
+        sign=sign,
+        amplitude=amplitude,
+        eigenvalue=eigenvalue,
+    )
