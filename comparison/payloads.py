@@ -285,5 +285,6 @@ def fe_snap_payload(result) -> dict:
         "h_mm": result.h * 1e3,
         "strip_width_mm": result.strip_width * 1e3,
         "vertex_size_mm": None if result.vertex_size is None else result.vertex_size * 1e3,
+        "branch_switches": list(getattr(result, "switches", ())),
         "runtime_s": result.runtime,
     }

@@ -9,19 +9,20 @@ stable state (on a secondary branch close by when the bifurcation is supercritic
 dynamic jump to a distant one otherwise).  This module finds that state:
 
 * :func:`lowest_eigenpairs`: the eigenvalues of the tangent nearest a shift (SLEPc
-  Krylov-Schur, shift-and-invert with a MUMPS Cholesky, Hermitian problem), the Dirichlet
-  rows made harmless (their unit diagonal replaced by a value far above the spectrum of
-  interest, so that they never appear among the eigenvalues near 0);
+  Krylov-Schur, shift-and-invert with a MUMPS Cholesky) of ``K x = mu |diag K| x`` (the
+  diagonal scaling makes rotations and translations alike and keeps the many decoupled soft
+  rotation modes away from 0), the Dirichlet rows made harmless (``mu = 1e6`` there);
 * :func:`descend_to_stable`: from the unstable state perturbed along the most negative
   eigenvector (both signs tried, the lower energy kept), a Levenberg-Marquardt minimization
   of the strain energy at the fixed prescribed values: ``(K + mu |diag K|) dx = -R`` with
   ``mu`` raised until the shifted matrix has no negative pivot and until a step lowers the
   energy (or, near the minimum, where energy differences are round-off, the residual),
-  lowered after every accepted step (to ``mu = 0``: Newton); converged when
-  ``|R| <= rtol |f_int|`` and the tangent there has no negative pivot (a stable state, a
-  local minimum of the energy at the prescribed values).
+  lowered 10-fold after every accepted step (to ``mu = 0``: Newton), raised 4-fold after a
+  rejected one; converged when ``|R| <= rtol |f_int|`` and the tangent there has no
+  negative pivot (a stable state, a local minimum of the energy at the prescribed values).
 
-``nonlinear.py`` is used through its public methods and not modified.
+``nonlinear.py`` is not modified; the public methods are used, and the FE snap uses its
+``_factor``/``_tangent_predictor`` for the shifted predictor of a switch.
 """
 
 from __future__ import annotations
@@ -337,7 +338,7 @@ def descend_to_stable(
             if ok:
                 b.destroy()
                 b, rnorm, e_cur = b_new, r_new, e_new
-                mu = 0.0 if mu / 3 < mu_min else mu / 3
+                mu = 0.0 if mu / 10 < mu_min else mu / 10
             else:
                 b_new.destroy()
                 w.x.array[:] = saved

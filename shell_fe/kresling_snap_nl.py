@@ -191,7 +191,17 @@ def _switch_branch(
     if lam_to != lam:
         # the tangent predictor to lam_to (the prescribed increment lifted), from which the
         # descent starts (a bare move of the prescribed dofs is a large local strain)
-        problem._factor(problem.tangent())
+        # (the tangent shifted by 1e-2 |diag K|: near the critical point K is nearly
+        # singular and its predictor would run far along the critical mode)
+        from petsc4py import PETSc
+
+        A = problem.tangent()
+        d = A.getDiagonal()
+        d.abs()
+        d.scale(1e-2)
+        A.setDiagonal(d, addv=PETSc.InsertMode.ADD_VALUES)
+        d.destroy()
+        problem._factor(A)
         problem._tangent_predictor(lam, lam_to)
     res = descend_to_stable(
         problem,

@@ -344,7 +344,7 @@ def solve_arc_length(
         End the path at the first converged state whose tangent has a negative pivot
         (that state included; for branch switching, :mod:`shell_fe.branch_switching`).
     on_state : callable, optional
-        ``on_state(state)`` after every converged step (after ``on_step``), ``state`` a
+        ``on_state(state)`` after every converged step (after ``on_step`` and ``stop``), ``state`` a
         dict with what a continuation needs to repeat the rest of the path exactly:
         ``k``, ``lam``, ``dw`` (the last increment, local array), ``dlam``, ``dl`` (the
         arc length of the next step), ``r_ref``, ``cutbacks`` (so far), ``iterations``
@@ -510,6 +510,7 @@ def solve_arc_length(
                 dl * min(2.0, math.sqrt(options.desired_iterations / max(spent, 1))),
                 options.max_arc_factor * dl0,
             )
+            stopping = stop is not None and stop(problem, lam)
             if on_state is not None:
                 with Dw_prev.localForm() as loc:
                     dw_local = loc.array.copy()
@@ -526,7 +527,7 @@ def solve_arc_length(
                         "negative_pivots": neg_n,
                     }
                 )
-            if stop is not None and stop(problem, lam):
+            if stopping:
                 break
             if stop_unstable and neg_n > 0:
                 break

@@ -6,8 +6,9 @@ control to a quarter of the stroke, then the arc length; ``docs/shell_fe_snap.md
 Under ``mpiexec -n 2 kresling snap --model shell-fe ...`` rank 0 prints.  An FE path that
 ends before the stroke (it turns back, or the arc length fails: every design so far) is
 printed as far as it was followed (``"complete": false``, ``"ending"``) with one line on
-stderr and exit status 3.  An interrupted
-FE snap is not resumed: it restarts from state (1) (``docs/shell_fe_snap.md``, "Resume").
+stderr and exit status 3.  With
+``--checkpoint path.npz`` (serial) an interrupted FE snap resumes from its last converged
+arc-length state (``docs/shell_fe_snap.md``, "Resume").
 """
 
 from __future__ import annotations
@@ -79,6 +80,13 @@ def add_args(p: argparse.ArgumentParser) -> None:
         default=None,
         help="shell-fe: write the shapes along the path as a ParaView time series (.pvd)",
     )
+    p.add_argument(
+        "--checkpoint",
+        default=None,
+        help="shell-fe (serial): write the path state to this .npz after every converged "
+        "arc-length step and, if it exists and was written for the same mesh, design and "
+        "options, resume from it",
+    )
     p.add_argument("--json", action="store_true", help="print JSON")
 
 
@@ -89,7 +97,7 @@ def run(args: argparse.Namespace) -> int:
         if rest_fold is not None:
             raise ValueError("--rest-fold applies to --model bar-hinge only")
         return _run_fe(args)
-    for name in ("h", "vtk"):
+    for name in ("h", "vtk", "checkpoint"):
         if getattr(args, name) is not None:
             raise ValueError(f"--{name} applies to --model shell-fe only")
     from bar_hinge.snap import axial_snap_through
@@ -148,11 +156,22 @@ def _run_fe(args: argparse.Namespace) -> int:
             raise ValueError(f"--vtk must end in .pvd (a time series), got {args.vtk!r}")
         check_output_file(args.vtk, "--vtk")
         check_time_series_path(args.vtk, "--vtk")
+    if args.checkpoint is not None:
+        from comparison._io import check_output_file
+
+        if Path(args.checkpoint).suffix.lower() != ".npz":
+            raise ValueError(f"--checkpoint must end in .npz, got {args.checkpoint!r}")
+        check_output_file(args.checkpoint, "--checkpoint")
     from shell_fe.availability import require_fe
 
     require_fe()
     from mpi4py import MPI
 
+    if args.checkpoint is not None and MPI.COMM_WORLD.size > 1:
+        raise ValueError(
+            "--checkpoint runs serially only (the state vector is per rank and partition); "
+            f"got {MPI.COMM_WORLD.size} ranks"
+        )
     from shell_fe.kresling_scene import DEFAULT_VERTEX_SIZE
     from shell_fe.kresling_snap_nl import kresling_snap_fe
 
@@ -169,6 +188,7 @@ def _run_fe(args: argparse.Namespace) -> int:
         strip_along=0.5 * h,
         vertex_size=DEFAULT_VERTEX_SIZE,
         vtk_path=args.vtk,
+        checkpoint=args.checkpoint,
         allow_partial=True,
     )
     status = 0 if r.complete else EXIT_NOT_CONVERGED

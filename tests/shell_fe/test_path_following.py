@@ -171,3 +171,39 @@ def test_roof_two_ranks_match_serial():
     np.testing.assert_allclose(par["P"], ser.P, rtol=1e-8, atol=1e-8)
     np.testing.assert_allclose(par["W"], ser.W, rtol=1e-8, atol=1e-10)
     assert par["negative_pivots"] == [int(n) for n in ser.negative_pivots]
+
+
+@pytest.mark.slow
+def test_kresling_fe_snap_resumes_from_checkpoint(tmp_path):
+    """An FE snap interrupted after 1 arc-length step (the step limit) and resumed from its
+    checkpoint follows the path of the uninterrupted run (u, F to 1e-10; the same pivot
+    counts and iteration totals); a checkpoint of other options is refused."""
+    from dataclasses import replace
+
+    from bar_hinge.design import KreslingDesign
+    from shell_fe.path_following import ArcLengthOptions
+
+    d = KreslingDesign.from_mm(8, 30.0, 30.0, 0.8)
+    kw = dict(
+        stroke_factor=0.3,
+        n_steps=10,
+        h=48e-3,
+        strip_along=24e-3,
+        vertex_size=None,
+        allow_partial=True,
+    )
+    arc = ArcLengthOptions(1.0, max_steps=3, desired_iterations=8)
+    ref = kresling_snap_fe(d, arc=arc, **kw)
+    ck = tmp_path / "snap.npz"
+    part = kresling_snap_fe(d, arc=replace(arc, max_steps=1), checkpoint=ck, **kw)
+    assert ck.exists()
+    assert len(part.u) < len(ref.u)
+    res = kresling_snap_fe(d, arc=arc, checkpoint=ck, **kw)
+    assert len(res.u) == len(ref.u) > len(part.u)
+    np.testing.assert_allclose(res.u, ref.u, rtol=0, atol=1e-10 * ref.u.max())
+    np.testing.assert_allclose(res.force, ref.force, rtol=0, atol=1e-10 * ref.force.max())
+    assert list(res.negative_pivots) == list(ref.negative_pivots)
+    assert res.newton_iterations == ref.newton_iterations
+    assert res.energy.values.shape == ref.energy.values.shape
+    with pytest.raises(ValueError, match="fingerprint"):
+        kresling_snap_fe(d, arc=arc, checkpoint=ck, **{**kw, "stroke_factor": 0.35})
