@@ -9,9 +9,9 @@ Run (serial; ``OMP_NUM_THREADS=1``):
   (``graded``: the meshes graded to ``DEFAULT_VERTEX_SIZE`` at the ring vertices) - the FE
   snap path of the designs (default (8, 0.8, 30), R = 30 mm) at mesh size ``h_mm`` (default
   24; strip_along = h / 2, one element across each half strip, w = 1 mm) beside the
-  bar-hinge snap: F_snap, F_min, bistability, the FE's state (0) (the arc-length phase
-  limited to 15 steps, ``allow_partial``: the path stalls at the multiple instability of
-  ``docs/shell_fe_snap.md``); the run time of the FE
+  bar-hinge snap: F_snap, F_min, bistability, the FE's state (0) (branch switching where
+  the symmetric path loses stability, ``docs/shell_fe_snap.md``; the arc-length phase
+  limited to 200 steps, ``allow_partial``); one line per branch switch; the run time of the FE
   path as a ratio to the 10-minute aim and the peak memory (``ru_maxrss``) as a ratio to
   8 GB.
 """
@@ -59,7 +59,7 @@ def roof(sizes) -> None:
             )
 
 
-def snap(h_mm: float, designs, max_steps: int = 15, vertex_size=None, stroke_factor=1.1) -> None:
+def snap(h_mm: float, designs, max_steps: int = 200, vertex_size=None, stroke_factor=1.1) -> None:
     from bar_hinge.design import KreslingDesign
     from bar_hinge.snap import axial_snap_through
     from shell_fe.kresling_snap_nl import kresling_snap_fe
@@ -74,7 +74,7 @@ def snap(h_mm: float, designs, max_steps: int = 15, vertex_size=None, stroke_fac
             h=h_mm * 1e-3,
             strip_width=1e-3,
             strip_along=0.5 * h_mm * 1e-3,
-            n_steps=30,
+            n_steps=40,
             vertex_size=vertex_size,
             stroke_factor=stroke_factor,
             arc=ArcLengthOptions(1.0, max_steps=max_steps, desired_iterations=8),
@@ -103,6 +103,20 @@ def snap(h_mm: float, designs, max_steps: int = 15, vertex_size=None, stroke_fac
                 + " ".join(f"{a} {b:.3e}" for a, b in reg.items())
                 + " | "
                 + " ".join(f"{a} {b:.3e}" for a, b in term.items()),
+                flush=True,
+            )
+        for sw in r.switches:
+            why = "after a failed step" if sw["after_failure"] else "unstable"
+            print(
+                f"  switch at u {sw['u_mm']:.3f} mm ({why}"
+                f", {sw['negative_pivots_before']} negative pivots, eigenvalues "
+                f"{', '.join(f'{v:.3g}' for v in sw.get('eigenvalues', []))}): "
+                f"converged {sw['converged']}, {sw['iterations']} descent iterations, F "
+                f"{sw['F_before_N']:.4g} -> {sw.get('F_after_N', float('nan')):.4g} N at u "
+                f"{sw.get('u_after_mm', float('nan')):.3f} mm, energy "
+                f"{sw.get('energy_before_J', float('nan')):.5g} -> "
+                f"{sw.get('energy_after_J', float('nan')):.5g} J, pivots after "
+                f"{sw['negative_pivots']}",
                 flush=True,
             )
 

@@ -15,8 +15,9 @@ dynamic jump to a distant one otherwise).  This module finds that state:
 * :func:`descend_to_stable`: from the unstable state perturbed along the most negative
   eigenvector (both signs tried, the lower energy kept), a Levenberg-Marquardt minimization
   of the strain energy at the fixed prescribed values: ``(K + mu |diag K|) dx = -R`` with
-  ``mu`` raised until the shifted matrix has no negative pivot and until a step lowers the
-  energy (or, near the minimum, where energy differences are round-off, the residual),
+  ``mu`` raised until the shifted matrix has no negative pivot and until a step (halved up
+  to 3 times along ``dx``) lowers the energy (or, near the minimum, where energy
+  differences are round-off, the residual),
   lowered 10-fold after every accepted step (to ``mu = 0``: Newton), raised 4-fold after a
   rejected one; converged when ``|R| <= rtol |f_int|`` and the tangent there has no
   negative pivot (a stable state, a local minimum of the energy at the prescribed values).
@@ -217,7 +218,7 @@ def descend_to_stable(
     *,
     eigenvalue: float = float("nan"),
     rtol: float = 1e-9,
-    max_iterations: int = 400,
+    max_iterations: int = 1000,
     verbose: bool = False,
 ) -> DescentResult:
     """Move the current (unstable) state of ``problem`` at fixed ``lambda`` to a stable one.
@@ -233,7 +234,8 @@ def descend_to_stable(
         The perturbation direction (a local array as ``problem.w.x.array``; 0 on the
         prescribed dofs), e.g. the most negative eigenvector of the tangent.
     amplitude : float
-        Largest nodal translation of the perturbation [m].
+        Largest nodal translation of the perturbation [m] (0: no perturbation, a
+        globalized Newton from the current state).
     rtol : float
         Convergence: ``|R|_2 <= rtol |f_int|_2`` (the free rows; ``f_int`` on all rows, i.e.
         the reactions included) and no negative pivot there.
@@ -249,7 +251,7 @@ def descend_to_stable(
     w = problem.w
     start = w.x.array.copy()
     mode = np.asarray(mode, dtype=float)
-    rms = _translation_max(problem, mode)
+    rms = _translation_max(problem, mode) if amplitude > 0 else 1.0
     if not rms > 0:
         raise ValueError("descend_to_stable: the mode has no translation part")
     energy = _Energy(problem)
@@ -318,11 +320,18 @@ def descend_to_stable(
             ksp.solve(b, dx)
             b.scale(-1.0)
             saved = w.x.array.copy()
-            w.x.petsc_vec.axpy(1.0, dx)
-            w.x.scatter_forward()
-            e_new = energy()
+            # backtracking on the energy along dx (a cheap scalar per trial)
+            alpha, e_new = 1.0, float("inf")
+            for _ in range(4):
+                w.x.array[:] = saved
+                w.x.petsc_vec.axpy(alpha, dx)
+                w.x.scatter_forward()
+                e_new = energy()
+                if math.isfinite(e_new) and e_new < e_cur + 1e-12 * abs(e_cur):
+                    break
+                alpha *= 0.5
             b_new, r_new, scale = residual_norms()
-            dnorm = float(dx.norm(inf))
+            dnorm = alpha * float(dx.norm(inf))
             wnorm = float(w.x.petsc_vec.norm(inf))
             # accept a lower energy; near the minimum (mu = 0) energy differences are below
             # round-off: a smaller residual is accepted there
@@ -331,14 +340,16 @@ def descend_to_stable(
             )
             if verbose and problem.shell_mesh.mesh.comm.rank == 0:
                 print(
-                    f"  descent it {it}: mu {mu:.2e} E {e_new:.9e} ({'ok' if ok else 'no'}) "
-                    f"|R| {r_new:.3e} / {scale:.3e} |dx| {dnorm:.3e} |w| {wnorm:.3e}",
+                    f"  descent it {it}: mu {mu:.2e} alpha {alpha:g} E {e_new:.9e} "
+                    f"({'ok' if ok else 'no'}) |R| {r_new:.3e} / {scale:.3e} |dx| {dnorm:.3e} "
+                    f"|w| {wnorm:.3e}",
                     flush=True,
                 )
             if ok:
                 b.destroy()
                 b, rnorm, e_cur = b_new, r_new, e_new
-                mu = 0.0 if mu / 10 < mu_min else mu / 10
+                if alpha == 1.0:
+                    mu = 0.0 if mu / 10 < mu_min else mu / 10
             else:
                 b_new.destroy()
                 w.x.array[:] = saved

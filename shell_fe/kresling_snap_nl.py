@@ -22,9 +22,14 @@ path where it turns back in ``u``, to ``stroke_factor`` times the stroke.  The c
 force ``F`` is minus the reaction of the ``u_z`` support of the top plate.  Under
 displacement control the force limit point (``F_snap``) is no limit point of the path: the
 negative pivots of the tangent recorded at every state mean bifurcations or turns in
-``u``, not the force maximum.  Every design run so far has its symmetric path stop well
-before state (0), at a turn in ``u`` or a failure of the arc length near a singular
-tangent (``docs/shell_fe_snap.md``): branch switching is not implemented.
+``u``, not the force maximum.  The symmetric path of every design run loses stability
+well before state (0) (several negative pivots at once, or a failure of the arc length
+next to a singular tangent): there the module moves, at the fixed shortening (or a
+``switch_step`` further), to the stable state the energy descent of
+:mod:`shell_fe.branch_switching` finds from the state perturbed along the lowest
+eigenvector of the tangent, and the arc length goes on from it (``docs/shell_fe_snap.md``,
+"Branch switching").  With ``checkpoint`` the path state is written after every converged
+arc-length state and a later call resumes from it (serial only).
 
 Contact between facets is not modelled (``docs/shell_fe_snap.md``).
 """
@@ -123,7 +128,8 @@ class FESnapResult:
         Negative pivots of the displacement-controlled tangent at every state.
     n_dofs, steps, newton_iterations, cutbacks : int
     method : str
-        ``"displacement control"``.
+        ``"displacement control"`` or the arc length (with ``+ branch switching`` when a
+        switch was made).
     h, strip_width : float
         Mesh size and crease strip width [m].
     runtime : float
@@ -191,26 +197,28 @@ def _switch_branch(
     if lam_to != lam:
         # the tangent predictor to lam_to (the prescribed increment lifted), from which the
         # descent starts (a bare move of the prescribed dofs is a large local strain)
-        # (the tangent shifted by 1e-2 |diag K|: near the critical point K is nearly
-        # singular and its predictor would run far along the critical mode)
-        from petsc4py import PETSc
-
-        A = problem.tangent()
-        d = A.getDiagonal()
-        d.abs()
-        d.scale(1e-2)
-        A.setDiagonal(d, addv=PETSc.InsertMode.ADD_VALUES)
-        d.destroy()
-        problem._factor(A)
+        problem._factor(problem.tangent())
         problem._tangent_predictor(lam, lam_to)
-    res = descend_to_stable(
-        problem,
-        lam_to,
-        eig.vectors[0],
-        amplitude,
-        eigenvalue=float(eig.values[0]),
-        verbose=verbose,
-    )
+    start = problem.w.x.array.copy()
+    res = None
+    if neg == 0:
+        # after a failed arc-length step from a stable state: first the globalized Newton
+        # of the descent without a perturbation (a displacement step the arc length could
+        # not make); the eigenvector perturbation only if that finds no stable state
+        res = descend_to_stable(problem, lam_to, eig.vectors[0], 0.0, verbose=verbose)
+        record["unperturbed"] = res.converged
+        if not res.converged:
+            problem.w.x.array[:] = start
+            problem.w.x.scatter_forward()
+    if res is None or not res.converged:
+        res = descend_to_stable(
+            problem,
+            lam_to,
+            eig.vectors[0],
+            amplitude,
+            eigenvalue=float(eig.values[0]),
+            verbose=verbose,
+        )
     if not res.converged:
         problem.w.x.array[:] = saved
         problem.w.x.scatter_forward()
@@ -444,7 +452,7 @@ def kresling_snap_fe(
     arc=None,
     switch_fraction: float = 0.1,
     branch_switching: bool = True,
-    max_switches: int = 12,
+    max_switches: int = 40,
     switch_amplitude: float = 0.5e-3,
     switch_step: float = 0.005,
     checkpoint=None,
@@ -481,6 +489,23 @@ def kresling_snap_fe(
     h, strip_width, strip_along, vertex_size, min_elements_across : mesh (m, as the bend;
         ``vertex_size="auto"``: graded to ``DEFAULT_VERTEX_SIZE`` at the ring vertices
         when ``strip_along`` is given, as the FE bend).
+    branch_switching : bool
+        Where the followed branch loses stability (a negative pivot) or the arc length
+        fails at its smallest arc length, go on from the stable state at the same
+        shortening (``switch_step`` times the stroke further after a failure) that
+        :func:`shell_fe.branch_switching.descend_to_stable` finds from the state perturbed
+        along the lowest eigenvector (largest nodal translation ``switch_amplitude`` [m]);
+        at most ``max_switches`` times.  The records are ``FESnapResult.switches``.
+    checkpoint : path, optional
+        A ``.npz`` file (serial runs only): written atomically at the start of the
+        arc-length phase, after every converged arc-length state and after every branch
+        switch (the state vector, load factor, last increment, next arc length, residual
+        scale, the path so far with its energies and switches, and a fingerprint of the
+        mesh, design and options).  If it exists when the call starts, the path resumes
+        from it (a checkpoint of another mesh, design or options: ``ValueError``); the
+        limit ``arc.max_steps`` is no part of the fingerprint, so a run stopped by it goes
+        on with a larger one.  An interruption in the first (displacement-control) phase
+        restarts that phase; a resumed ``vtk_path`` holds the states after the resume.
     allow_partial : bool
         Return the path followed so far when the arc length ends before the stroke
         (``arc.max_steps`` steps, or the shortening decreasing for :data:`TURN_STEPS`
@@ -853,7 +878,7 @@ def kresling_snap_fe(
         steps=len(u) - 1,
         newton_iterations=iterations,
         cutbacks=cutbacks,
-        method="arc length (cylindrical, Crisfield)"
+        method=("arc length (cylindrical, Crisfield)" + (" + branch switching" if switches else ""))
         if not displacement
         else "displacement control",
         h=h,

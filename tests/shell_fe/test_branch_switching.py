@@ -45,7 +45,7 @@ def _dense_spectrum(prob) -> np.ndarray:
     from scipy.linalg import eigh
 
     A = prob.tangent()
-    K = A.convert("dense").getDenseArray().copy()
+    K = A.copy().convert("dense").getDenseArray().copy()  # (convert would change A)
     fixed = np.unique(np.concatenate([np.asarray(p.dofs) for _, _, p in prob.prescribed]))
     free = np.setdiff1d(np.arange(K.shape[0]), fixed)
     Kf = K[np.ix_(free, free)]
