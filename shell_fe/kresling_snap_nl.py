@@ -258,7 +258,7 @@ def _fingerprint(problem, **settings) -> str:
     h.update(repr(sorted((k, repr(v)) for k, v in settings.items())).encode())
     h.update(repr((CHECKPOINT_VERSION, problem.n_dofs)).encode())
     h.update(np.ascontiguousarray(msh.geometry.x).tobytes())
-    h.update(np.ascontiguousarray(msh.geometry.dofmap).tobytes())
+    h.update(np.ascontiguousarray(msh.geometry.dofmaps[0]).tobytes())
     return h.hexdigest()
 
 
@@ -503,9 +503,10 @@ def kresling_snap_fe(
         scale, the path so far with its energies and switches, and a fingerprint of the
         mesh, design and options).  If it exists when the call starts, the path resumes
         from it (a checkpoint of another mesh, design or options: ``ValueError``); the
-        limit ``arc.max_steps`` is no part of the fingerprint, so a run stopped by it goes
-        on with a larger one.  An interruption in the first (displacement-control) phase
-        restarts that phase; a resumed ``vtk_path`` holds the states after the resume.
+        limits ``arc.max_steps`` and ``max_switches`` are no part of the fingerprint, so a
+        run stopped by one goes on with a larger one.  An interruption in the first
+        (displacement-control) phase restarts that phase; a resumed ``vtk_path`` holds
+        the states after the resume.
     allow_partial : bool
         Return the path followed so far when the arc length ends before the stroke
         (``arc.max_steps`` steps, or the shortening decreasing for :data:`TURN_STEPS`
@@ -637,7 +638,6 @@ def kresling_snap_fe(
                 arc=None if arc is None else replace(arc, max_steps=1, verbose=False),
                 switch_fraction=switch_fraction,
                 branch_switching=branch_switching,
-                max_switches=max_switches,
                 switch_amplitude=switch_amplitude,
                 switch_step=switch_step,
             )
