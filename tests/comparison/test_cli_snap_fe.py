@@ -25,6 +25,8 @@ DESIGN = ["--N", "8", "--lam", "0.8", "--L0", "30"]
         (["--stroke-fraction", "3"], "--stroke-fraction"),
         (["--steps", "3"], "--steps"),
         (["--vtk", "out.vtu"], "--vtk"),
+        (["--checkpoint", "run.txt"], "--checkpoint"),
+        (["--checkpoint", "no_such_dir/run.npz"], "--checkpoint"),
     ],
 )
 def test_fe_snap_bad_input_one_line_exit_2(extra, word, capsys, tmp_path, monkeypatch):
@@ -39,6 +41,8 @@ def test_fe_snap_bad_input_one_line_exit_2(extra, word, capsys, tmp_path, monkey
 def test_bar_hinge_snap_refuses_fe_options(capsys):
     assert main(["snap", *DESIGN, "--h", "8"]) == EXIT_USAGE
     assert "--h applies to --model shell-fe only" in capsys.readouterr().err
+    assert main(["snap", *DESIGN, "--checkpoint", "x.npz"]) == EXIT_USAGE
+    assert "--checkpoint applies to --model shell-fe only" in capsys.readouterr().err
 
 
 def _stand_in(complete=True, **kw):
@@ -82,6 +86,7 @@ def test_fe_snap_json_keys(capsys, monkeypatch):
         assert key in payload
     assert payload["h_mm"] == pytest.approx(8.0)
     assert payload["u_state0_mm"] == pytest.approx(87.5)
+    assert payload["branch_switches"] == []  # the stand-in made no switch
 
 
 def test_fe_snap_not_converged_exit_3(capsys, monkeypatch):
