@@ -10,8 +10,9 @@ Run (serial; ``OMP_NUM_THREADS=1``):
   snap path of the designs (default (8, 0.8, 30), R = 30 mm) at mesh size ``h_mm`` (default
   24; strip_along = h / 2, one element across each half strip, w = 1 mm) beside the
   bar-hinge snap: F_snap, F_min, bistability, the FE's state (0) (branch switching where
-  the symmetric path loses stability, ``docs/shell_fe_snap.md``; the arc-length phase
-  limited to 200 steps, ``allow_partial``); one line per branch switch; the run time of the FE
+  the symmetric path loses stability, ``docs/shell_fe_snap.md``; 20 target steps, the
+  arc-length phase limited to 200 steps, ``allow_partial``; earlier tables of the doc
+  used 30 steps and 15 arc-length steps); one line per branch switch; the run time of the FE
   path as a ratio to the 10-minute aim and the peak memory (``ru_maxrss``) as a ratio to
   8 GB.
 """
@@ -74,7 +75,7 @@ def snap(h_mm: float, designs, max_steps: int = 200, vertex_size=None, stroke_fa
             h=h_mm * 1e-3,
             strip_width=1e-3,
             strip_along=0.5 * h_mm * 1e-3,
-            n_steps=40,
+            n_steps=20,
             vertex_size=vertex_size,
             stroke_factor=stroke_factor,
             arc=ArcLengthOptions(1.0, max_steps=max_steps, desired_iterations=8),
