@@ -188,7 +188,13 @@ def _switch_branch(
         "after_failure": failure,
     }
     try:
-        eig = lowest_eigenpairs(problem, int(neg) + 2)
+        n_pairs = int(neg) + 2
+        eig = lowest_eigenpairs(problem, n_pairs)
+        # the pairs nearest 0 may all be positive when a negative eigenvalue is larger in
+        # size than the soft positive ones: more pairs until the negative one is among them
+        while neg > 0 and not np.any(eig.values < 0) and n_pairs < int(neg) + 26:
+            n_pairs += 8
+            eig = lowest_eigenpairs(problem, n_pairs)
     except RuntimeError as exc:
         record.update(converged=False, reason=str(exc), iterations=0, negative_pivots=neg)
         return record
