@@ -25,6 +25,7 @@ THIRD_PARTY = {
         "dolfinx_solver",
         "dolfinx",
         "petsc4py",
+        "slepc4py",  # eigenpairs of the tangent (branch_switching), with the PETSc stack
         "mpi4py",
         "ufl",
         "basix",
