@@ -565,18 +565,18 @@ def kresling_snap_fe(
     displacement = method == "displacement"
     u_first = u_max if displacement else switch_fraction * stroke
     n_first = n_steps if displacement else max(2, round(switch_fraction * n_steps))
+    scene_settings = {
+        "h": h,
+        "strip_width": strip_width,
+        "stiffness": stiffness,
+        "facet_bending_factor": facet_bending_factor,
+        "min_elements_across": min_elements_across,
+        "strip_along": strip_along,
+        "vertex_size": vertex_size,
+        "membrane": membrane,
+    }
     sm, materials, bar_membrane, fixes, _load, centre, km, n_vertices, tags = snap_scene(
-        design,
-        u_first,
-        h=h,
-        strip_width=strip_width,
-        stiffness=stiffness,
-        facet_bending_factor=facet_bending_factor,
-        min_elements_across=min_elements_across,
-        strip_along=strip_along,
-        vertex_size=vertex_size,
-        membrane=membrane,
-        comm=comm,
+        design, u_first, **scene_settings, comm=comm
     )
     options = options or KRESLING_OPTIONS
     energies: list[np.ndarray] = []
@@ -631,14 +631,7 @@ def kresling_snap_fe(
                 method=method,
                 stroke_factor=stroke_factor,
                 n_steps=n_steps,
-                h=h,
-                strip_width=strip_width,
-                stiffness=stiffness,
-                facet_bending_factor=facet_bending_factor,
-                min_elements_across=min_elements_across,
-                strip_along=strip_along,
-                vertex_size=vertex_size,
-                membrane=membrane,
+                **scene_settings,
                 options=options,
                 newton=newton,
                 arc=None if arc is None else replace(arc, max_steps=1, verbose=False),
