@@ -215,24 +215,15 @@ def three_point_bend(
     t0 = time.perf_counter()
     assembly = build_assembly(design, [state] * n_modules, stiffness)
     bc, pushed = bend_boundary_conditions(assembly, y_max, axial, support)
-    steps = n_steps
-    for attempt in range(max_refinements + 1):
-        path = solve_displacement_control(assembly.structure, bc, steps, rtol=rtol)
-        unstable = _first_unstable_state(assembly, bc, path) if check_stability else None
-        if unstable is None:
-            break
-        if attempt == max_refinements:
-            raise ConvergenceError(
-                f"the bend path has an unstable equilibrium at y = "
-                f"{path.load_factor[unstable] * y_max * 1e3:.3g} mm (tangent not positive "
-                f"definite) with {steps} steps and after {max_refinements} refinements: the "
-                "structure would snap; K_B is not defined",
-                step=int(unstable),
-                iteration=int(path.iterations[unstable]),
-                residual=float(path.residuals[unstable]),
-                load_factor=float(path.load_factor[unstable]),
-            )
-        steps *= 2
+    path, _ = stable_bend_path(
+        assembly,
+        bc,
+        n_steps,
+        y_max=y_max,
+        rtol=rtol,
+        max_refinements=max_refinements,
+        check_stability=check_stability,
+    )
     y = path.load_factor * y_max
     force = -path.reactions[:, pushed].sum(axis=1)
     moment = force * L
@@ -257,6 +248,47 @@ def three_point_bend(
         axial=axial,
         support=support,
     )
+
+
+def stable_bend_path(
+    assembly: KreslingAssembly,
+    bc: BoundaryConditions,
+    n_steps: int,
+    *,
+    y_max: float,
+    rtol: float,
+    max_refinements: int,
+    check_stability: bool = True,
+    u0: np.ndarray | None = None,
+    what: str = "bend",
+) -> tuple[PathResult, int]:
+    """The displacement-controlled bend path from ``u0`` (default the reference state) and
+    its step count, with every converged state stable.
+
+    A path through an unstable state has jumped between equilibrium branches: it is
+    recomputed with twice the steps, up to ``max_refinements`` times, then
+    :class:`ConvergenceError` is raised (``what`` names the path in its message).
+    ``y_max`` [m] only converts the load factor of the message into a deflection.
+    """
+    steps = n_steps
+    for attempt in range(max_refinements + 1):
+        path = solve_displacement_control(assembly.structure, bc, steps, rtol=rtol, u0=u0)
+        unstable = _first_unstable_state(assembly, bc, path) if check_stability else None
+        if unstable is None:
+            return path, steps
+        if attempt == max_refinements:
+            raise ConvergenceError(
+                f"the {what} path has an unstable equilibrium at y = "
+                f"{path.load_factor[unstable] * y_max * 1e3:.3g} mm (tangent not positive "
+                f"definite) with {steps} steps and after {max_refinements} refinements: the "
+                "structure would snap; K_B is not defined",
+                step=int(unstable),
+                iteration=int(path.iterations[unstable]),
+                residual=float(path.residuals[unstable]),
+                load_factor=float(path.load_factor[unstable]),
+            )
+        steps *= 2
+    raise AssertionError("unreachable")  # the loop returns or raises
 
 
 def _first_unstable_state(

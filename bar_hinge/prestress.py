@@ -59,6 +59,7 @@ from .bend import (
     bend_boundary_conditions,
     check_bend_input,
     moment_angle_slope,
+    stable_bend_path,
 )
 from .design import DesignError, KreslingDesign
 from .kresling import KreslingAssembly, KreslingStiffness, build_assembly
@@ -252,21 +253,16 @@ def prestressed_bend(
     )
     bc, pushed = bend_boundary_conditions(assembly, y_max, axial, support)
     held = held_state(assembly, bc)
-    steps = n_steps
-    for attempt in range(max_refinements + 1):
-        path = solve_displacement_control(assembly.structure, bc, steps, rtol=rtol, u0=held.u)
-        unstable = _first_unstable_state(assembly, bc, path)
-        if unstable is None:
-            break
-        if attempt == max_refinements:
-            raise ConvergenceError(
-                "the prestressed bend path has an unstable equilibrium: K_B is not defined",
-                step=int(unstable),
-                iteration=int(path.iterations[unstable]),
-                residual=float(path.residuals[unstable]),
-                load_factor=float(path.load_factor[unstable]),
-            )
-        steps *= 2
+    path, steps = stable_bend_path(
+        assembly,
+        bc,
+        n_steps,
+        y_max=y_max,
+        rtol=rtol,
+        max_refinements=max_refinements,
+        u0=held.u,
+        what="prestressed bend",
+    )
     structure = assembly.structure
     rotation = max(
         float(np.abs(structure.fold_angles(u) - structure.rest_angle).max())

@@ -243,6 +243,16 @@ class _System:
         cached = self._cached
         if cached is not None and cached[0] is K:
             return cached[1]
+
+        def singular(exc: Exception) -> ConvergenceError:
+            return ConvergenceError(
+                f"singular tangent stiffness on the free DOFs ({exc})",
+                step=step,
+                iteration=iteration,
+                residual=residual,
+                load_factor=lam,
+            )
+
         try:
             if not self.dense:
                 from scipy.sparse.linalg import splu
@@ -258,13 +268,7 @@ class _System:
             else:
                 solve, pd = _scipy_factor(K[0])
         except (np.linalg.LinAlgError, RuntimeError, ValueError) as exc:
-            raise ConvergenceError(
-                f"singular tangent stiffness on the free DOFs ({exc})",
-                step=step,
-                iteration=iteration,
-                residual=residual,
-                load_factor=lam,
-            ) from exc
+            raise singular(exc) from exc
 
         def checked(b: np.ndarray) -> np.ndarray:
             try:
@@ -272,13 +276,7 @@ class _System:
                 if not np.all(np.isfinite(x)):
                     raise np.linalg.LinAlgError("non-finite solution")
             except (np.linalg.LinAlgError, RuntimeError, ValueError) as exc:
-                raise ConvergenceError(
-                    f"singular tangent stiffness on the free DOFs ({exc})",
-                    step=step,
-                    iteration=iteration,
-                    residual=residual,
-                    load_factor=lam,
-                ) from exc
+                raise singular(exc) from exc
             return x
 
         self._cached = (K, (checked, pd))
