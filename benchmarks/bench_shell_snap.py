@@ -5,16 +5,20 @@ Run (serial; ``OMP_NUM_THREADS=1``):
 * ``PYTHONPATH=. python benchmarks/bench_shell_snap.py roof [n ...]`` - the hinged roof
   (Sze et al. 2004, section 3.6) on ``n x n`` full-panel meshes (default 8 16 24), both
   thicknesses: the first limit point against the published one, one Markdown row each.
-* ``PYTHONPATH=. python benchmarks/bench_shell_snap.py snap [graded] [h_mm] [N lam L0 ...]``
-  (``graded``: the meshes graded to ``DEFAULT_VERTEX_SIZE`` at the ring vertices) - the FE
-  snap path of the designs (default (8, 0.8, 30), R = 30 mm) at mesh size ``h_mm`` (default
-  24; strip_along = h / 2, one element across each half strip, w = 1 mm) beside the
-  bar-hinge snap: F_snap, F_min, bistability, the FE's state (0) (branch switching where
-  the symmetric path loses stability, ``docs/shell_fe_snap.md``; 20 target steps, the
-  arc-length phase limited to 200 steps, ``allow_partial``; earlier tables of the doc
-  used 30 steps and 15 arc-length steps); one line per branch switch; the run time of the FE
-  path as a ratio to the 10-minute aim and the peak memory (``ru_maxrss``) as a ratio to
-  8 GB.
+* ``PYTHONPATH=. python benchmarks/bench_shell_snap.py snap [graded] [h_mm] [N lam L0 ...]
+  [--out DIR] [--checkpoint-dir DIR] [--stroke-factor F]`` (``graded``: the meshes graded
+  to ``DEFAULT_VERTEX_SIZE`` at the ring vertices) - the FE snap path of the designs
+  (default (8, 0.8, 30), R = 30 mm) at mesh size ``h_mm`` (default 24; strip_along = h / 2,
+  one element across each half strip, w = 1 mm) beside the bar-hinge snap: F_snap, F_min,
+  bistability, the FE's state (0) (branch switching where the symmetric path loses
+  stability, ``docs/shell_fe_snap.md``; 20 target steps, the snap's default arc-length
+  options with at most 400 steps, ``allow_partial``); one line per state and per branch
+  switch; the run time of the FE path as a ratio to the 10-minute aim and the peak memory
+  (``ru_maxrss``) as a ratio to 8 GB.  ``--out DIR``: the path as one JSON file per
+  design (the stored paths of the report, ``benchmarks/results/kresling_snap``,
+  :mod:`comparison.studies.fe_snap_paths`); ``--checkpoint-dir DIR``: a checkpoint per
+  design there (an interrupted run resumes); under ``mpiexec -n 2`` (no checkpoint) the
+  same.
 """
 
 from __future__ import annotations
@@ -28,6 +32,8 @@ import dolfinx_solver  # noqa: F401
 #: Radius of every design [mm] (the ``kresling`` default).
 R_MM = 30.0
 TIME_AIM_S = 600.0
+#: Target steps of the FE snap (``kresling_snap_fe(n_steps=...)``).
+N_STEPS = 20
 MEMORY_AIM_BYTES = 8e9
 
 
@@ -60,29 +66,42 @@ def roof(sizes) -> None:
             )
 
 
-def snap(h_mm: float, designs, max_steps: int = 200, vertex_size=None, stroke_factor=1.1) -> None:
+def snap(
+    h_mm: float,
+    designs,
+    max_steps: int = 400,
+    vertex_size=None,
+    stroke_factor=1.1,
+    out=None,
+    checkpoint_dir=None,
+) -> None:
+    from dataclasses import replace
+
     from bar_hinge.design import KreslingDesign
     from bar_hinge.snap import axial_snap_through
-    from shell_fe.kresling_snap_nl import kresling_snap_fe
-    from shell_fe.path_following import ArcLengthOptions
+    from shell_fe.kresling_snap_nl import default_arc_options, kresling_snap_fe
 
     for N, lam, L0 in designs:
         d = KreslingDesign.from_mm(N, R_MM, L0, lam)
         bh = axial_snap_through(d)
+        name = f"N{N}_lam{lam:g}_L0_{L0:g}mm_h{h_mm:g}{'g' if vertex_size else ''}"
         t0 = time.perf_counter()
         r = kresling_snap_fe(
             d,
             h=h_mm * 1e-3,
             strip_width=1e-3,
             strip_along=0.5 * h_mm * 1e-3,
-            n_steps=20,
+            n_steps=N_STEPS,
             vertex_size=vertex_size,
             stroke_factor=stroke_factor,
-            arc=ArcLengthOptions(1.0, max_steps=max_steps, desired_iterations=8),
+            arc=replace(default_arc_options(), max_steps=max_steps),
             allow_partial=True,
+            checkpoint=None if checkpoint_dir is None else f"{checkpoint_dir}/{name}.npz",
         )
         dt = time.perf_counter() - t0
         peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024.0
+        if out is not None:
+            _store(out, name, d, r, N, lam, L0, stroke_factor, dt, peak)
         u0 = "-" if r.u_state0 is None else f"{r.u_state0 * 1e3:.2f}"
         print(
             f"| ({N}, {lam}, {L0:g}) | h {h_mm:g} | {r.n_dofs} | complete {r.complete} |"
@@ -122,6 +141,37 @@ def snap(h_mm: float, designs, max_steps: int = 200, vertex_size=None, stroke_fa
             )
 
 
+def _store(out, name, design, r, N, lam, L0, stroke_factor, wall, peak) -> None:
+    """The path as one JSON file ``out/name.json`` (``comparison.studies.fe_snap_paths``)."""
+    import json
+    import os
+    import pathlib
+
+    from mpi4py import MPI
+
+    from comparison.payloads import fe_snap_payload
+
+    payload = fe_snap_payload(r)
+    payload.update(
+        design={"N": N, "lam": lam, "L0_mm": L0, "R_mm": R_MM},
+        n_steps=N_STEPS,
+        stroke_factor=stroke_factor,
+        ranks=MPI.COMM_WORLD.size,
+        wall_s=wall,
+        peak_memory_GB=peak / 1e9,
+        load_average=os.getloadavg()[0],
+        energy={
+            "regions": list(r.energy.regions),
+            "terms": list(r.energy.terms),
+            "values_J": r.energy.values.tolist(),
+        },
+    )
+    if MPI.COMM_WORLD.rank == 0:
+        folder = pathlib.Path(out)
+        folder.mkdir(parents=True, exist_ok=True)
+        (folder / f"{name}.json").write_text(json.dumps(payload) + "\n")
+
+
 def main() -> None:
     argv = sys.argv[1:]
     if not argv or argv[0] not in ("roof", "snap"):
@@ -131,6 +181,12 @@ def main() -> None:
         return
     graded = "graded" in argv
     argv = [a for a in argv if a != "graded"]
+    options = {}
+    for flag in ("--out", "--checkpoint-dir", "--stroke-factor"):
+        if flag in argv:
+            i = argv.index(flag)
+            options[flag] = argv[i + 1]
+            del argv[i : i + 2]
     h = float(argv[1]) if len(argv) > 1 else 24.0
     rest = argv[2:]
     designs = (
@@ -140,7 +196,14 @@ def main() -> None:
     )
     from shell_fe.kresling_scene import DEFAULT_VERTEX_SIZE
 
-    snap(h, designs, vertex_size=DEFAULT_VERTEX_SIZE if graded else None)
+    snap(
+        h,
+        designs,
+        vertex_size=DEFAULT_VERTEX_SIZE if graded else None,
+        stroke_factor=float(options.get("--stroke-factor", 1.1)),
+        out=options.get("--out"),
+        checkpoint_dir=options.get("--checkpoint-dir"),
+    )
 
 
 if __name__ == "__main__":

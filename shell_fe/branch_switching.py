@@ -210,6 +210,18 @@ def _translation_max(problem, arr: np.ndarray) -> float:
     return float(comm.allreduce(local, op=MPI.MAX))
 
 
+#: Factors of the shift ``mu`` of :func:`descend_to_stable`: divided by ``MU_DOWN`` after a
+#: full accepted step, multiplied by ``MU_UP_INDEFINITE`` where the shifted tangent has a
+#: negative pivot and by ``MU_UP_REJECTED`` after a refused step.
+MU_DOWN, MU_UP_INDEFINITE, MU_UP_REJECTED = 10.0, 10.0, 4.0
+
+
+def _drop(*vecs) -> None:
+    for v in vecs:
+        if v is not None:
+            v.destroy()
+
+
 def descend_to_stable(
     problem,
     lam: float,
@@ -219,6 +231,7 @@ def descend_to_stable(
     eigenvalue: float = float("nan"),
     rtol: float = 1e-9,
     max_iterations: int = 1000,
+    mu_start: float = 1e-3,
     verbose: bool = False,
 ) -> DescentResult:
     """Move the current (unstable) state of ``problem`` at fixed ``lambda`` to a stable one.
@@ -239,6 +252,13 @@ def descend_to_stable(
     rtol : float
         Convergence: ``|R|_2 <= rtol |f_int|_2`` (the free rows; ``f_int`` on all rows, i.e.
         the reactions included) and no negative pivot there.
+    max_iterations : int
+        Iterations (each one factorization of the shifted tangent) before giving up.
+    mu_start : float
+        The first shift ``mu`` (relative to ``|diag K|``): the default damps the first
+        steps from a perturbed, unstable state; 0 starts as Newton's method with the
+        energy line search (a displacement step from a nearby equilibrium), the shift
+        raised only where the tangent has a negative pivot or a step is refused.
 
     Returns
     -------
@@ -278,11 +298,14 @@ def descend_to_stable(
     ksp.getPC().setType("cholesky")
     ksp.getPC().setFactorSolverType("mumps")
     inf = PETSc.NormType.NORM_INFINITY
-    mu, mu_min = 1e-3, 1e-9
+    if not (math.isfinite(mu_start) and mu_start >= 0):
+        raise ValueError(f"descend_to_stable: mu_start must be >= 0, got {mu_start}")
+    mu, mu_min = float(mu_start), 1e-9
     it = 0
     converged = False
     neg_end = -1
     dx = w.x.petsc_vec.duplicate()
+    diag = abs_diag = None
     try:
         b, rnorm, scale = residual_norms()
         while it < max_iterations:
@@ -290,13 +313,16 @@ def descend_to_stable(
             near = rnorm <= rtol * scale
             if near:
                 mu = 0.0  # converged in the residual: the stability check (mu = 0)
-            A = problem.tangent()
-            if mu > 0:
-                d = A.getDiagonal()
-                d.abs()
-                d.scale(mu)
-                A.setDiagonal(d, addv=PETSc.InsertMode.ADD_VALUES)
-                d.destroy()
+            if diag is None:
+                # the tangent of this state, assembled once for every shift tried at it
+                A = problem.tangent()
+                diag = A.getDiagonal()
+                abs_diag = diag.copy()
+                abs_diag.abs()
+            shifted = diag.copy()
+            shifted.axpy(mu, abs_diag)
+            A.setDiagonal(shifted, addv=PETSc.InsertMode.INSERT_VALUES)
+            shifted.destroy()
             ksp.setOperators(A)
             pc = ksp.getPC()
             pc.setFactorSetUpSolverType()
@@ -314,7 +340,7 @@ def descend_to_stable(
                 neg_end = neg
                 break  # a stable state, or a saddle (not converged: the caller decides)
             if bad or neg > 0:
-                mu = max(4.0 * mu, mu_min) if mu > 0 else mu_min
+                mu = max(MU_UP_INDEFINITE * mu, mu_min) if mu > 0 else mu_min
                 continue
             b.scale(-1.0)
             ksp.solve(b, dx)
@@ -348,13 +374,15 @@ def descend_to_stable(
             if ok:
                 b.destroy()
                 b, rnorm, e_cur = b_new, r_new, e_new
+                _drop(diag, abs_diag)
+                diag = abs_diag = None  # a new state: its tangent is assembled next
                 if alpha == 1.0:
-                    mu = 0.0 if mu / 10 < mu_min else mu / 10
+                    mu = 0.0 if mu / MU_DOWN < mu_min else mu / MU_DOWN
             else:
                 b_new.destroy()
                 w.x.array[:] = saved
                 w.x.scatter_forward()
-                mu = max(4.0 * mu, mu_min)
+                mu = max(MU_UP_REJECTED * mu, mu_min)
             if mu > 1e12:
                 break
         b.destroy()
@@ -363,6 +391,7 @@ def descend_to_stable(
     finally:
         ksp.destroy()
         dx.destroy()
+        _drop(diag, abs_diag)
     if not converged:
         w.x.array[:] = start
         w.x.scatter_forward()

@@ -58,6 +58,18 @@ TURN_STEPS = 3
 METHODS = ("arc-length", "displacement")
 
 
+def default_arc_options():
+    """The :class:`shell_fe.path_following.ArcLengthOptions` of the snap (its arc length
+    is set to ``stroke / n_steps`` by :func:`kresling_snap_fe`): at most 400 steps, 6
+    iterations aimed at, 15 at most, and a step given up after 3 attempts (the branch
+    switching goes on from there; ``docs/shell_fe_snap.md``, "Run time")."""
+    from .path_following import ArcLengthOptions
+
+    return ArcLengthOptions(
+        1.0, max_steps=400, desired_iterations=6, max_iterations=15, max_attempts=3
+    )
+
+
 @dataclass(frozen=True)
 class SnapEnergy:
     """Strain energy along the path by region and term.
@@ -211,7 +223,7 @@ def _switch_branch(
         # after a failed arc-length step from a stable state: first the globalized Newton
         # of the descent without a perturbation (a displacement step the arc length could
         # not make); the eigenvector perturbation only if that finds no stable state
-        res = descend_to_stable(problem, lam_to, eig.vectors[0], 0.0, verbose=verbose)
+        res = descend_to_stable(problem, lam_to, eig.vectors[0], 0.0, mu_start=0.0, verbose=verbose)
         record["unperturbed"] = res.converged
         if not res.converged:
             problem.w.x.array[:] = start
@@ -248,7 +260,7 @@ def _switch_branch(
 
 
 #: Version of the checkpoint layout (part of the fingerprint).
-CHECKPOINT_VERSION = 1
+CHECKPOINT_VERSION = 2
 
 
 def _fingerprint(problem, **settings) -> str:
@@ -535,7 +547,7 @@ def kresling_snap_fe(
 
     from .kresling_bend import KRESLING_OPTIONS, vertex_values
     from .nonlinear import NewtonOptions, NonlinearShell
-    from .path_following import ArcLengthOptions, solve_arc_length
+    from .path_following import solve_arc_length
     from .solve import SolverError
 
     if method not in METHODS:
@@ -671,7 +683,7 @@ def kresling_snap_fe(
             # last converged state (the top plate stays flat and level: no tilt); where the
             # followed branch loses stability, the stable state at the same shortening
             # (branch switching, :mod:`shell_fe.branch_switching`), then on
-            arc = replace(arc or ArcLengthOptions(1.0), arc_length=stroke / n_steps)
+            arc = replace(arc or default_arc_options(), arc_length=stroke / n_steps)
             track = {"best": 0.0, "back": 0, "end": False}
 
             def stop(prob, lam) -> bool:
@@ -688,12 +700,14 @@ def kresling_snap_fe(
                 start = (lam_1, states[-1] - states[-2], lam_1 - first["lam"][-2])
                 resume = None
                 arc_steps = 0
+                dl_good = arc.arc_length
             else:
                 dw = np.asarray(ck["dw"])
                 start = (lam_1, dw if len(dw) else None, float(ck["dlam"]))
                 resume = (
                     None if not np.isfinite(ck["dl"]) else (float(ck["dl"]), float(ck["r_ref"]))
                 )
+                dl_good = float(ck["dl_good"])
                 arc_steps = int(ck["arc_steps"])
                 track.update(json.loads(str(ck["track"])))
             base = {"iterations": iterations, "cutbacks": cutbacks, "arc_steps": arc_steps}
@@ -721,6 +735,7 @@ def kresling_snap_fe(
                     cutbacks=cb_sum,
                     arc_steps=steps,
                     track=json.dumps(track),
+                    dl_good=dl_good,
                 )
 
             def on_state(st: dict) -> None:
@@ -764,6 +779,8 @@ def kresling_snap_fe(
                 resume = None
                 cur.clear()
                 last = apath
+                if len(apath.arc_lengths) > 1:
+                    dl_good = float(apath.arc_lengths[-1])  # the last arc length that converged
                 seg_u.extend(apath.load_factor[1:] * u_first)
                 seg_F.extend(apath.probes["F"][1:])
                 seg_neg.extend(apath.negative_pivots[1:])
@@ -773,7 +790,20 @@ def kresling_snap_fe(
                 lam_c = float(apath.load_factor[-1])
                 neg_c = int(apath.negative_pivots[-1])
                 lam_to = lam_c
-                if failure is not None:
+                turned = (
+                    failure is None
+                    and branch_switching
+                    and neg_c == 0
+                    and track["back"] >= TURN_STEPS
+                    and track["best"] < u_max
+                    and len(switches) < max_switches
+                )
+                if turned:
+                    # stable states with a falling shortening: the stable branch ended at
+                    # the largest shortening reached; the stable state a little beyond it
+                    failure = f"the path turned back in u at {track['best'] * 1e3:.3f} mm"
+                    lam_to = track["best"] / u_first + switch_step * stroke / u_first
+                elif failure is not None:
                     if not branch_switching or len(switches) >= max_switches:
                         if not allow_partial:
                             raise failure
@@ -825,8 +855,12 @@ def kresling_snap_fe(
                         )
                     break
                 track["back"] = 0
-                start = (lam_c, None, 0.0)  # tangent predictor from the stable state
-                save(lam_c, None, 0.0, float("nan"), float("nan"), iterations, cutbacks,
+                # the tangent predictor from the stable state, with the last arc length
+                # that converged (not the first one: after a switch the path is seldom
+                # smoother than before it)
+                start = (lam_c, None, 0.0)
+                resume = (dl_good, 0.0)
+                save(lam_c, None, 0.0, dl_good, 0.0, iterations, cutbacks,
                      arc_steps)  # fmt: skip
             u_end = seg_u[-1] if seg_u else lam_1 * u_first
             F_end = seg_F[-1] if seg_F else force[-1]

@@ -32,8 +32,9 @@ so that rotations [rad] and displacements do not mix in one norm):
   ``max_iterations``, a residual growing ``divergence_factor`` above ``R_ref`` from the
   third iteration on, a non-finite value or a failed/singular factorization;
 * step control: a failed step is retried with half the arc length (down to
-  ``Delta l_0 / 2^max_cutbacks``, then :class:`shell_fe.SolverError` with the step, the
-  iteration, the residual and the load factor); after a converged step
+  ``Delta l_0 / 2^max_cutbacks``, or ``max_attempts`` attempts of the step, then
+  :class:`shell_fe.SolverError` with the step, the iteration, the residual and the load
+  factor); after a converged step
   ``Delta l <- Delta l min(2, sqrt(desired_iterations / iterations))``, capped at
   ``max_arc_factor Delta l_0``;
 * factorization: MUMPS LDL^T (PETSc Cholesky, ``SYM = 2``, ``ICNTL(13) = 1`` exact
@@ -77,6 +78,12 @@ class ArcLengthOptions:
         The arc length never exceeds ``max_arc_factor Delta l_0``.
     max_cutbacks : int
         Halvings of ``Delta l`` below ``Delta l_0`` before a step is given up.
+    max_attempts : int or None
+        Failed attempts of one step (each with half the arc length of the one before)
+        after which the step is given up, whatever its arc length (None: only
+        ``max_cutbacks`` ends it).  For a caller that has another way on, such as the
+        branch switching of the Kresling snap: a step the corrector cannot make at 1/4 of
+        its arc length seldom converges at 1/1000 of it (``docs/shell_fe_snap.md``).
     desired_iterations : int
         Iterations per step the step control aims at.
     max_iterations : int
@@ -96,6 +103,7 @@ class ArcLengthOptions:
     max_steps: int = 200
     max_arc_factor: float = 4.0
     max_cutbacks: int = 10
+    max_attempts: int | None = None
     desired_iterations: int = 5
     max_iterations: int = 25
     residual_rtol: float = 1e-8
@@ -118,6 +126,12 @@ class ArcLengthOptions:
             raise ValueError(f"max_arc_factor must be >= 1, got {self.max_arc_factor}")
         if not (0 <= self.max_cutbacks <= 30):
             raise ValueError(f"max_cutbacks must be in [0, 30], got {self.max_cutbacks}")
+        if self.max_attempts is not None and not (
+            isinstance(self.max_attempts, int) and 1 <= self.max_attempts <= 31
+        ):
+            raise ValueError(
+                f"max_attempts must be None or an integer in [1, 31], got {self.max_attempts!r}"
+            )
         if not (1 <= self.desired_iterations <= self.max_iterations):
             raise ValueError(
                 "desired_iterations must be in [1, max_iterations], got "
@@ -445,7 +459,7 @@ def solve_arc_length(
         neg_n = ldl.factor(problem.tangent())  # at the reference state
         negs.append(neg_n)
         for k in range(1, options.max_steps + 1):
-            spent = 0
+            spent = attempts = 0
             factored = True  # ldl holds the tangent at the converged state
             while True:
                 try:
@@ -464,10 +478,19 @@ def solve_arc_length(
                         print(f"  step {k}: {exc.reason}; arc length {dl:.4g} halved", flush=True)
                     dl *= 0.5
                     factored = False
-                    if dl < dl_min * (1 - 1e-12):
+                    attempts += 1
+                    out_of_attempts = (
+                        options.max_attempts is not None and attempts >= options.max_attempts
+                    )
+                    if dl < dl_min * (1 - 1e-12) or out_of_attempts:
+                        limit = (
+                            f"after {attempts} attempts, the last with arc length {2 * dl:.3g}"
+                            if out_of_attempts and not dl < dl_min * (1 - 1e-12)
+                            else f"with the smallest arc length {2 * dl:.3g} "
+                            f"({options.max_cutbacks} halvings of {dl0:.3g})"
+                        )
                         err = SolverError(
-                            f"arc length: step {k} failed with the smallest arc length "
-                            f"{2 * dl:.3g} ({options.max_cutbacks} halvings of {dl0:.3g}): "
+                            f"arc length: step {k} failed {limit}: "
                             f"{exc.reason} at iteration {exc.iteration}, residual "
                             f"{exc.residual:.3e}, last converged load factor {lam_n:.6g}"
                         )

@@ -97,3 +97,46 @@ def test_descent_reaches_the_buckled_stable_state():
     excess = 2.5 * EPS_CR - f_buckled / (E * B * T)
     assert a == pytest.approx(2 * L / math.pi * math.sqrt(excess), rel=3e-2)
     prob.destroy()
+
+
+@pytest.mark.slow
+def test_switching_on_two_ranks_matches_serial():
+    """The eigenpairs (SLEPc, MUMPS) and the energy descent under mpiexec -n 2 give the
+    serial eigenvalues (1e-8), pivot counts, and the serial stable state (force and
+    amplitude to 1e-6: both converge to |R| <= 1e-9 |f_int| from partition-dependent
+    round-off)."""
+    import importlib.util
+    import json
+    import os
+    import pathlib
+    import shutil
+    import subprocess
+    import sys
+
+    case = pathlib.Path(__file__).with_name("_parallel_case_switch.py")
+    mpiexec = pathlib.Path(sys.executable).with_name("mpiexec")
+    mpiexec = str(mpiexec) if mpiexec.exists() else shutil.which("mpiexec")
+    assert mpiexec, "mpiexec not found next to the interpreter or on PATH"
+    out = subprocess.run(
+        [mpiexec, "-n", "2", sys.executable, str(case)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        cwd=case.parents[2],
+        env={**os.environ, "OMP_NUM_THREADS": "1"},
+    )
+    assert out.returncode == 0, out.stderr
+    lines = [ln for ln in out.stdout.splitlines() if ln.startswith("{")]
+    assert len(lines) == 1, out.stdout  # only rank 0 prints
+    par = json.loads(lines[0])
+    spec = importlib.util.spec_from_file_location("_parallel_case_switch", case)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    ser = mod.switch_case()
+    assert par["negative_pivots_flat"] == ser["negative_pivots_flat"] == 1
+    np.testing.assert_allclose(par["eigenvalues"], ser["eigenvalues"], rtol=1e-8)
+    assert par["converged"] and ser["converged"]
+    assert par["negative_pivots_end"] == ser["negative_pivots_end"] == 0
+    assert par["force"] == pytest.approx(ser["force"], rel=1e-6)
+    assert par["amplitude"] == pytest.approx(ser["amplitude"], rel=1e-6)
+    assert par["energy_end"] == pytest.approx(ser["energy_end"], rel=1e-9)
