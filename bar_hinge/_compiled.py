@@ -281,5 +281,246 @@ def cho_solve(L, b):  # pragma: no cover - compiled
 
 
 def load_cho_solve() -> None:
-    """Load (or compile) :func:`cho_solve` for its argument types."""
+    """Load (or compile) :func:`cho_solve`, :func:`envelope_cholesky` and
+    :func:`envelope_solve` for their argument types."""
     cho_solve(np.eye(1), np.ones((1, 1)))
+    first = np.zeros(1, dtype=np.int64)
+    L, _ = envelope_cholesky(np.eye(1), first)
+    envelope_solve(L, first, np.ones((1, 1)))
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _all_finite(A):  # pragma: no cover - compiled
+    """Whether every entry of the 2-D array ``A`` is finite (``0 * a`` is 0 for a finite
+    ``a``, NaN for inf or NaN; four partial sums, no branch per entry)."""
+    t0 = 0.0
+    t1 = 0.0
+    t2 = 0.0
+    t3 = 0.0
+    for i in range(A.shape[0]):
+        Ai = A[i]
+        m = Ai.shape[0]
+        j = 0
+        while j + 3 < m:
+            t0 += 0.0 * Ai[j]
+            t1 += 0.0 * Ai[j + 1]
+            t2 += 0.0 * Ai[j + 2]
+            t3 += 0.0 * Ai[j + 3]
+            j += 4
+        while j < m:
+            t0 += 0.0 * Ai[j]
+            j += 1
+    return (t0 + t1) + (t2 + t3) == 0.0
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def envelope_cholesky(A, first):  # pragma: no cover - compiled
+    """Cholesky factor ``L`` (``L L^T = A``, lower triangular) of a symmetric ``A`` whose
+    lower triangle is zero left of column ``first[i]`` in row ``i`` (its envelope), and a
+    status: 0 positive definite, 1 not (a pivot ``<= 0`` or NaN), 2 ``A`` not finite.
+
+    The row-by-row (bordering) algorithm on the lower triangle: ``L`` is zero outside the
+    envelope (no fill outside it), so the inner products skip those entries (for the bend's
+    148 free DOFs a sixth of the dense work).  Only the lower triangle of ``A`` is read (as
+    ``numpy.linalg.cholesky`` does); the same factor as LAPACK's ``potrf`` to round-off
+    (the inner products summed in four partial sums, the divisions by the pivots done as
+    products with their reciprocals).
+    """
+    n = A.shape[0]
+    L = np.zeros((n, n))
+    if not _all_finite(A):
+        return L, 2
+    inv = np.empty(n)  # 1 / L[j, j]
+    for i in range(n):
+        fi = first[i]
+        Li = L[i]
+        for j in range(fi, i + 1):
+            fj = first[j]
+            Lj = L[j]
+            k = fi if fi > fj else fj
+            t0 = 0.0
+            t1 = 0.0
+            t2 = 0.0
+            t3 = 0.0
+            while k + 3 < j:
+                t0 += Li[k] * Lj[k]
+                t1 += Li[k + 1] * Lj[k + 1]
+                t2 += Li[k + 2] * Lj[k + 2]
+                t3 += Li[k + 3] * Lj[k + 3]
+                k += 4
+            while k < j:
+                t0 += Li[k] * Lj[k]
+                k += 1
+            t = A[i, j] - ((t0 + t1) + (t2 + t3))
+            if j < i:
+                Li[j] = t * inv[j]
+            elif t > 0.0:
+                d = math.sqrt(t)
+                Li[i] = d
+                inv[i] = 1.0 / d
+            else:
+                return L, 1
+    return L, 0
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def envelope_solve(L, first, b):  # pragma: no cover - compiled
+    """``x`` with ``L L^T x = b`` for the factor of :func:`envelope_cholesky`, ``b`` (n, k):
+    forward substitution by rows, back substitution by the rows of ``L`` (columns of
+    ``L^T``), both within the envelope."""
+    n, k = b.shape
+    x = np.empty((n, k))
+    for c in range(k):
+        for i in range(n):
+            t = b[i, c]
+            for j in range(first[i], i):
+                t -= L[i, j] * x[j, c]
+            x[i, c] = t / L[i, i]
+        for i in range(n - 1, -1, -1):
+            xi = x[i, c] / L[i, i]
+            x[i, c] = xi
+            for j in range(first[i], i):
+                x[j, c] -= L[i, j] * xi
+    return x
+
+
+#: Outcomes of :func:`newton_iterations`.
+CONVERGED, DIVERGED, NOT_FINITE, NOT_POSITIVE_DEFINITE, SINGULAR = 0, 1, 2, 3, 4
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _norm(v):  # pragma: no cover - compiled
+    t = 0.0
+    for i in range(v.shape[0]):
+        t += v[i] * v[i]
+    return math.sqrt(t)
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def newton_iterations(
+    nodes,
+    bars,
+    rest_length,
+    axial_rigidity,
+    hinges,
+    rest_angle,
+    hinge_rotational_stiffness,
+    force_index,
+    block_index,
+    n_free,
+    n_prescribed,
+    first,
+    free,
+    u,
+    f_target,
+    rtol,
+    atol,
+    max_iterations,
+    max_correction,
+):  # pragma: no cover - compiled
+    """The corrector of a displacement-controlled Newton step (``solvers._newton_step``) in
+    one call: assembly into the free blocks, residual, acceptance test, Cholesky
+    factorization within the envelope ``first`` and substitution, correction, until the
+    step converges, diverges or needs numpy's LU.
+
+    ``u`` (n_dofs,) [m], the predicted state, is updated in place.  ``f_target`` (n_dofs,)
+    [N] is the external force of the step (``lam_new * f_ext_ref``); ``max_correction`` [m]
+    the largest accepted correction norm (``10 * length_scale``).
+
+    Returns ``(outcome, iteration, residual, f, out, L, factor_status)``: the internal force
+    and the block output (``K_ff``, ``K_fp``, dump, as ``BarHingeStructure._force_and_blocks``
+    lays it out) of the last iterate.  ``CONVERGED``: ``L`` is the envelope factor of the
+    converged ``K_ff`` when ``factor_status`` is 0 (see :func:`envelope_cholesky`).
+    ``DIVERGED``: a non-finite or too large correction, or ``max_iterations`` reached.
+    ``NOT_FINITE``: ``u`` or ``f`` not finite at ``iteration``.  ``NOT_POSITIVE_DEFINITE``:
+    ``K_ff`` of ``iteration`` (assembled, not converged) has no Cholesky factor: the caller
+    continues that iteration with an LU solve.  ``SINGULAR``: the correction of
+    ``iteration`` is not finite.
+    """
+    n = u.shape[0]
+    nf = n_free
+    size = nf * (nf + n_prescribed) + 1
+    x = np.empty((n // 3, 3))
+    r = np.empty(nf)
+    b = np.empty((nf, 1))
+    res = np.inf
+    f = np.zeros(n)
+    out = np.zeros(size)
+    L = np.zeros((0, 0))
+    scale_ext = _norm(f_target)
+    for it in range(max_iterations + 1):
+        for a in range(n // 3):
+            for c in range(3):
+                x[a, c] = nodes[a, c] + u[3 * a + c]
+        f, out = assemble(
+            x,
+            bars,
+            rest_length,
+            axial_rigidity,
+            hinges,
+            rest_angle,
+            hinge_rotational_stiffness,
+            force_index,
+            block_index,
+            n,
+            size,
+        )
+        finite = True
+        for i in range(n):
+            if not (math.isfinite(u[i]) and math.isfinite(f[i])):
+                finite = False
+        if not finite:
+            return NOT_FINITE, it, np.nan, f, out, L, 2
+        for i in range(nf):
+            r[i] = f_target[free[i]] - f[free[i]]
+        res = _norm(r)
+        scale = max(_norm(f), scale_ext)
+        Kff = out[: nf * nf].reshape((nf, nf))
+        if res <= rtol * scale + atol:
+            L, status = envelope_cholesky(Kff, first)
+            return CONVERGED, it, res, f, out, L, status
+        if it == max_iterations:
+            break
+        L, status = envelope_cholesky(Kff, first)
+        if status != 0:
+            return NOT_POSITIVE_DEFINITE, it, res, f, out, L, status
+        for i in range(nf):
+            b[i, 0] = r[i]
+        du = envelope_solve(L, first, b)
+        t = 0.0
+        for i in range(nf):
+            if not math.isfinite(du[i, 0]):
+                return SINGULAR, it, res, f, out, L, status
+            t += du[i, 0] * du[i, 0]
+        if math.sqrt(t) > max_correction:
+            return DIVERGED, it, res, f, out, L, status
+        for i in range(nf):
+            u[free[i]] += du[i, 0]
+    return DIVERGED, max_iterations, res, f, out, L, 1
+
+
+def load_newton_iterations() -> None:
+    """Load (or compile) :func:`newton_iterations` for its argument types."""
+    empty = np.zeros(0)
+    none = np.zeros(0, dtype=np.int64)
+    newton_iterations(
+        np.zeros((1, 3)),
+        np.zeros((0, 2), dtype=np.int64),
+        empty,
+        empty,
+        np.zeros((0, 4), dtype=np.int64),
+        empty,
+        empty,
+        none,
+        none,
+        0,
+        0,
+        none,
+        none,
+        np.zeros(3),
+        np.zeros(3),
+        1e-9,
+        1e-12,
+        0,
+        1.0,
+    )

@@ -40,7 +40,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .structure import BarHingeStructure, _compiled_cho_solve, kernel_in_use
+from .structure import BarHingeStructure, _compiled_module, kernel_in_use
 
 __all__ = [
     "BoundaryConditions",
@@ -196,7 +196,12 @@ class _System:
         # factorizes by Cholesky and solves with the compiled substitution: one factorization
         # serves the stability record and the next predictor (see _factor)
         self.cholesky = records_stability and kernel_in_use() == "numba"
+        # the envelope of K_ff's lower triangle (dense where the pattern is not known)
+        self.first = self.blocks.first if self.blocks is not None else np.zeros(len(free), int)
+        # ... and the whole corrector of a Newton step compiled (see newton_iterations)
+        self.compiled_newton = self.cholesky and self.blocks is not None
         self._cached = None
+        self._pending = None  # (K, L): the envelope factor of K from newton_iterations
 
     def assemble(self, u: np.ndarray):
         if self.blocks is not None:
@@ -206,6 +211,48 @@ class _System:
             f, Kd = self.structure.force_and_stiffness(u, dense=True)
             return f, (Kd[np.ix_(self.free, self.free)], Kd[np.ix_(self.free, self.pres)])
         return self.structure.force_and_stiffness(u)
+
+    def newton_iterations(
+        self,
+        u: np.ndarray,
+        f_target: np.ndarray,
+        rtol: float,
+        atol: float,
+        max_iterations: int,
+        max_correction: float,
+    ):
+        """The corrector of a Newton step in one compiled call
+        (:func:`bar_hinge._compiled.newton_iterations`; only where ``compiled_newton``):
+        ``(outcome, iteration, residual, f, K)``, ``u`` updated in place.  The factor of a
+        converged ``K_ff`` is kept for its stability record and the next predictor."""
+        s = self.structure
+        blocks = self.blocks
+        nf, npres = blocks.n_free, blocks.n_prescribed
+        outcome, it, res, f, out, L, status = _compiled_module().newton_iterations(
+            s.nodes,
+            s.bars,
+            s.rest_length,
+            s.axial_rigidity,
+            s.hinges,
+            s.rest_angle,
+            s._hinge_rotational_stiffness,
+            s._assembly.force_index,
+            blocks.index,
+            nf,
+            npres,
+            self.first,
+            self.free,
+            u,
+            f_target,
+            rtol,
+            atol,
+            max_iterations,
+            max_correction,
+        )
+        K = (out[: nf * nf].reshape(nf, nf), out[nf * nf : nf * (nf + npres)].reshape(nf, npres))
+        if outcome == 0 and status == 0:
+            self._pending = (K, L)
+        return outcome, it, res, f, K
 
     def coupling(self, K, du_p: np.ndarray) -> np.ndarray:
         """``K_fp du_p`` [N]."""
@@ -224,7 +271,7 @@ class _System:
         a sparse tangent (not checked)."""
         if not self.dense:
             return None
-        if _BACKEND[-1] == "numpy" and not self.cholesky:
+        if not self.cholesky and _BACKEND[-1] == "numpy":
             Kff = K[0]
             if Kff.size == 0:
                 return True
@@ -260,8 +307,10 @@ class _System:
                 solve, pd = splu(K[self.free][:, self.free].tocsc()).solve, None
             elif K[0].size == 0:  # every DOF constrained
                 solve, pd = (lambda b: np.zeros(np.shape(b))), True
-            elif _BACKEND[-1] == "numpy" and self.cholesky:
-                solve, pd = _cholesky_factor(K[0])
+            elif self.cholesky:
+                pending = self._pending
+                L = pending[1] if pending is not None and pending[0] is K else None
+                solve, pd = _cholesky_factor(K[0], self.first, L)
             elif _BACKEND[-1] == "numpy":
                 Kff = K[0]
                 solve, pd = (lambda b: np.linalg.solve(Kff, b)), None
@@ -314,23 +363,26 @@ def _scipy_factor(Kff: np.ndarray):
     return (lambda b: getrs(lu, piv, b)[0]), False
 
 
-def _cholesky_factor(Kff: np.ndarray):
-    """``(solve, positive_definite)`` of ``K_ff`` by numpy's Cholesky and the compiled
-    substitution (:func:`bar_hinge._compiled.cho_solve`); numpy's LU solve where ``K_ff`` is
-    not positive definite (or not finite: then the solve's result is refused)."""
-    if np.all(np.isfinite(Kff)):
-        try:
-            L = np.linalg.cholesky(Kff)
-        except np.linalg.LinAlgError:
-            pass
-        else:
-            cho_solve = _compiled_cho_solve()
+def _cholesky_factor(Kff: np.ndarray, first: np.ndarray, L: np.ndarray | None = None):
+    """``(solve, positive_definite)`` of ``K_ff`` by the compiled Cholesky factorization and
+    substitution within the envelope ``first`` of its lower triangle
+    (:func:`bar_hinge._compiled.envelope_cholesky`, ``envelope_solve``; ``L``: its factor,
+    already computed); where ``K_ff`` is not positive definite (or not finite: then the
+    solve's result is refused), the LU solve of the dense LAPACK in use."""
+    compiled = _compiled_module()
+    status = 0
+    if L is None:
+        L, status = compiled.envelope_cholesky(Kff, first)
+    if status == 0:
+        envelope_solve = compiled.envelope_solve
 
-            def solve(b: np.ndarray) -> np.ndarray:
-                b = np.asarray(b, dtype=float)
-                return cho_solve(L, b.reshape(len(b), -1)).reshape(b.shape)
+        def solve(b: np.ndarray) -> np.ndarray:
+            b = np.asarray(b, dtype=float)
+            return envelope_solve(L, first, b.reshape(len(b), -1)).reshape(b.shape)
 
-            return solve, True
+        return solve, True
+    if _BACKEND[-1] == "scipy":
+        return _scipy_factor(Kff)
     return (lambda b: np.linalg.solve(Kff, b)), False
 
 
@@ -517,7 +569,40 @@ def _newton_step(
         rhs = (lam_new - lam) * f_ext_ref[free] + (lam * f_ext_ref - f)[free]
     u[free] += system.solve(K, rhs, step, 0, 0.0, lam)
     res = np.inf
-    for it in range(max_iterations + 1):
+    it0 = 0
+    if system.compiled_newton:
+        # the same iterations compiled; numpy's or scipy's LU where K_ff is not positive
+        # definite: that iteration and the rest of the step continue below
+        outcome, it, res, f, K = system.newton_iterations(
+            u, lam_new * f_ext_ref, rtol, atol, max_iterations, 10.0 * length_scale
+        )
+        if outcome == 0:
+            return True, u, f, K, it, res
+        if outcome == 1:
+            return False, u, f, K, it, res
+        if outcome == 2:
+            raise ConvergenceError(
+                "NaN or inf in the solution",
+                step=step,
+                iteration=it,
+                residual=float("nan"),
+                load_factor=lam,
+            )
+        if outcome == 4:
+            raise ConvergenceError(
+                "singular tangent stiffness on the free DOFs (non-finite solution)",
+                step=step,
+                iteration=it,
+                residual=res,
+                load_factor=lam,
+            )
+        r = lam_new * f_ext_ref[free] - f[free]
+        du = system.solve(K, r, step, it, res, lam)
+        if not np.all(np.isfinite(du)) or _norm(du) > 10.0 * length_scale:
+            return False, u, f, K, it, res
+        u[free] += du
+        it0 = it + 1
+    for it in range(it0, max_iterations + 1):
         f, K = system.assemble(u)
         _check_finite(u, f, step, it, lam)
         r = lam_new * f_ext_ref[free] - f[free]

@@ -114,18 +114,24 @@ def element_kernel(kernel: str) -> Iterator[str]:
 
 def _compiled_cho_solve():
     """The compiled Cholesky solve ``(L, b) -> x`` of :mod:`bar_hinge._compiled`."""
-    _compiled_assemble()
-    return _COMPILED[1]
+    return _compiled_module().cho_solve
 
 
 def _compiled_assemble():
     """The compiled assembly (imports numba and loads or compiles the kernel once)."""
-    if not _COMPILED:
-        from ._compiled import assemble, cho_solve, load, load_cho_solve
+    return _compiled_module().assemble
 
-        load()
-        load_cho_solve()
-        _COMPILED.extend((assemble, cho_solve))
+
+def _compiled_module():
+    """:mod:`bar_hinge._compiled`, its functions loaded (numba imported, the kernels loaded
+    from the cache or compiled, once per process)."""
+    if not _COMPILED:
+        from . import _compiled
+
+        _compiled.load()
+        _compiled.load_cho_solve()
+        _compiled.load_newton_iterations()
+        _COMPILED.append(_compiled)
     return _COMPILED[0]
 
 
@@ -444,6 +450,9 @@ class _BlockPattern:
     index: np.ndarray
     n_free: int
     n_prescribed: int
+    #: ``first[i]``: the first column of row ``i`` of ``K_ff`` that any element fills (the
+    #: envelope of its lower triangle, for :func:`bar_hinge._compiled.envelope_cholesky`)
+    first: np.ndarray
 
     @classmethod
     def build(
@@ -462,4 +471,6 @@ class _BlockPattern:
         index[ff] = r[ff] * nf + cf[ff]
         fp = (r >= 0) & (cp >= 0)
         index[fp] = nf * nf + r[fp] * npres + cp[fp]
-        return cls(index, nf, npres)
+        first = np.arange(nf)
+        np.minimum.at(first, r[ff], cf[ff])
+        return cls(index, nf, npres, first)
