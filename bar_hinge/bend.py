@@ -51,6 +51,7 @@ from .solvers import (
     load_dense_lapack,
     solve_displacement_control,
 )
+from .structure import BarHingeStructure, _compiled_module, kernel_in_use
 
 __all__ = ["BendResult", "bend_boundary_conditions", "moment_angle_slope", "three_point_bend"]
 
@@ -332,11 +333,30 @@ def moment_angle_slope(angle: np.ndarray, moment: np.ndarray) -> float:
 def _initial_slope(
     assembly: KreslingAssembly, bc: BoundaryConditions, pushed: np.ndarray, y_max: float
 ) -> float:
-    """dF/dy at y = 0 from the linear stiffness (static condensation) [N/m]."""
+    """dF/dy at y = 0 from the linear stiffness (static condensation) [N/m].
+
+    With the compiled kernel the four blocks come from two block assemblies and ``K_ff`` is
+    solved by the compiled envelope Cholesky (as the solver does); numpy's LU of the sliced
+    dense tangent otherwise, or where ``K_ff`` is not positive definite.  The two agree to
+    round-off (tests/bar_hinge/test_compiled_kernel.py).
+    """
     structure = assembly.structure
-    _, K = structure.force_and_stiffness(np.zeros(structure.n_dofs), dense=True)
     free = bc.free(structure.n_dofs)
     u_p = bc.prescribed_values / y_max  # unit deflection
+    z = np.zeros(structure.n_dofs)
+    if (
+        kernel_in_use() == "numba"
+        and type(structure).force_and_stiffness is BarHingeStructure.force_and_stiffness
+    ):
+        compiled = _compiled_module()
+        rows_f = structure._blocks(free, pushed)
+        _, Kff, Kfp = structure._force_and_blocks(z, rows_f)
+        L, status = compiled.envelope_cholesky(Kff, rows_f.first)
+        if status == 0:
+            _, Kpp, Kpf = structure._force_and_blocks(z, structure._blocks(pushed, free))
+            u_f = -compiled.envelope_solve(L, rows_f.first, (Kfp @ u_p)[:, None])[:, 0]
+            return float(-(Kpf @ u_f + Kpp @ u_p).sum())
+    _, K = structure.force_and_stiffness(z, dense=True)
     Kff = K[np.ix_(free, free)]
     Kfp = K[np.ix_(free, pushed)]
     u_f = -np.linalg.solve(Kff, Kfp @ u_p)
