@@ -319,39 +319,135 @@ def envelope_cholesky(A, first):  # pragma: no cover - compiled
     lower triangle is zero left of column ``first[i]`` in row ``i`` (its envelope), and a
     status: 0 positive definite, 1 not (a pivot ``<= 0`` or NaN), 2 ``A`` not finite.
 
-    The row-by-row (bordering) algorithm on the lower triangle: ``L`` is zero outside the
-    envelope (no fill outside it), so the inner products skip those entries (for the bend's
-    148 free DOFs a sixth of the dense work).  Only the lower triangle of ``A`` is read (as
-    ``numpy.linalg.cholesky`` does); the same factor as LAPACK's ``potrf`` to round-off
-    (the inner products summed in four partial sums, the divisions by the pivots done as
-    products with their reciprocals).
+    The row-by-row (bordering) algorithm on the lower triangle, by blocks of three rows: the
+    nine inner products of a 3 x 3 block are summed together over the columns that the
+    envelopes of both block rows reach (no fill occurs outside the envelope; the entries of a
+    block left of a row's own envelope come out exactly zero), then the block is solved
+    against the diagonal block of its column (a 3 x 3 Cholesky factor); the last one or two
+    rows, if ``n`` is not a multiple of 3, row by row.  Only the lower triangle of ``A`` is
+    read (as ``numpy.linalg.cholesky`` does).  For the bend's 148 free DOFs this is about a
+    sixth of the dense work and half the time of LAPACK's ``potrf`` through numpy; the factor
+    is the same to round-off (the divisions by the pivots are products with their
+    reciprocals).
     """
     n = A.shape[0]
     L = np.zeros((n, n))
     if not _all_finite(A):
         return L, 2
     inv = np.empty(n)  # 1 / L[j, j]
-    for i in range(n):
+    nb = n // 3
+    fb = np.empty(nb, dtype=np.int64)  # the envelope of a block: the least of its rows'
+    for b in range(nb):
+        m = first[3 * b]
+        for a in range(1, 3):
+            if first[3 * b + a] < m:
+                m = first[3 * b + a]
+        fb[b] = m
+    for bi in range(nb):
+        i0 = 3 * bi
+        fi = fb[bi]
+        L0 = L[i0]
+        L1 = L[i0 + 1]
+        L2 = L[i0 + 2]
+        for bj in range(fi // 3, bi + 1):
+            j0 = 3 * bj
+            fj = fb[bj]
+            M0 = L[j0]
+            M1 = L[j0 + 1]
+            M2 = L[j0 + 2]
+            s00 = 0.0
+            s01 = 0.0
+            s02 = 0.0
+            s10 = 0.0
+            s11 = 0.0
+            s12 = 0.0
+            s20 = 0.0
+            s21 = 0.0
+            s22 = 0.0
+            for k in range(fi if fi > fj else fj, j0):
+                a0 = L0[k]
+                a1 = L1[k]
+                a2 = L2[k]
+                b0 = M0[k]
+                b1 = M1[k]
+                b2 = M2[k]
+                s00 += a0 * b0
+                s01 += a0 * b1
+                s02 += a0 * b2
+                s10 += a1 * b0
+                s11 += a1 * b1
+                s12 += a1 * b2
+                s20 += a2 * b0
+                s21 += a2 * b1
+                s22 += a2 * b2
+            t00 = A[i0, j0] - s00
+            t10 = A[i0 + 1, j0] - s10
+            t11 = A[i0 + 1, j0 + 1] - s11
+            t20 = A[i0 + 2, j0] - s20
+            t21 = A[i0 + 2, j0 + 1] - s21
+            t22 = A[i0 + 2, j0 + 2] - s22
+            if bj < bi:
+                # X L_jj^T = T, row by row
+                t01 = A[i0, j0 + 1] - s01
+                t02 = A[i0, j0 + 2] - s02
+                t12 = A[i0 + 1, j0 + 2] - s12
+                d0 = inv[j0]
+                d1 = inv[j0 + 1]
+                d2 = inv[j0 + 2]
+                m10 = M1[j0]
+                m20 = M2[j0]
+                m21 = M2[j0 + 1]
+                x0 = t00 * d0
+                x1 = (t01 - x0 * m10) * d1
+                L0[j0] = x0
+                L0[j0 + 1] = x1
+                L0[j0 + 2] = (t02 - x0 * m20 - x1 * m21) * d2
+                x0 = t10 * d0
+                x1 = (t11 - x0 * m10) * d1
+                L1[j0] = x0
+                L1[j0 + 1] = x1
+                L1[j0 + 2] = (t12 - x0 * m20 - x1 * m21) * d2
+                x0 = t20 * d0
+                x1 = (t21 - x0 * m10) * d1
+                L2[j0] = x0
+                L2[j0 + 1] = x1
+                L2[j0 + 2] = (t22 - x0 * m20 - x1 * m21) * d2
+            else:
+                # the 3 x 3 Cholesky factor of the diagonal block
+                if not t00 > 0.0:
+                    return L, 1
+                l00 = math.sqrt(t00)
+                d0 = 1.0 / l00
+                l10 = t10 * d0
+                l20 = t20 * d0
+                p = t11 - l10 * l10
+                if not p > 0.0:
+                    return L, 1
+                l11 = math.sqrt(p)
+                d1 = 1.0 / l11
+                l21 = (t21 - l20 * l10) * d1
+                p = t22 - l20 * l20 - l21 * l21
+                if not p > 0.0:
+                    return L, 1
+                l22 = math.sqrt(p)
+                L0[i0] = l00
+                L1[i0] = l10
+                L1[i0 + 1] = l11
+                L2[i0] = l20
+                L2[i0 + 1] = l21
+                L2[i0 + 2] = l22
+                inv[i0] = d0
+                inv[i0 + 1] = d1
+                inv[i0 + 2] = 1.0 / l22
+    for i in range(3 * nb, n):  # the rows left over, one by one
         fi = first[i]
         Li = L[i]
         for j in range(fi, i + 1):
             fj = first[j]
             Lj = L[j]
-            k = fi if fi > fj else fj
-            t0 = 0.0
-            t1 = 0.0
-            t2 = 0.0
-            t3 = 0.0
-            while k + 3 < j:
-                t0 += Li[k] * Lj[k]
-                t1 += Li[k + 1] * Lj[k + 1]
-                t2 += Li[k + 2] * Lj[k + 2]
-                t3 += Li[k + 3] * Lj[k + 3]
-                k += 4
-            while k < j:
-                t0 += Li[k] * Lj[k]
-                k += 1
-            t = A[i, j] - ((t0 + t1) + (t2 + t3))
+            t = A[i, j]
+            for k in range(fi if fi > fj else fj, j):
+                t -= Li[k] * Lj[k]
             if j < i:
                 Li[j] = t * inv[j]
             elif t > 0.0:
