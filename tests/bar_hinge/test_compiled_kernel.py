@@ -9,6 +9,12 @@
   the round-off of the kernels times the condition of the tangent (the two dense LAPACKs
   differ by as much, up to 3.4e-12), so 1e-12 cannot be promised for the condensed tangent
   K_B_tangent;
+* the compiled Cholesky factorization within the envelope of ``K_ff`` and its substitution
+  (``envelope_cholesky``, ``envelope_solve``) against numpy's to 1e-12, its status for a
+  matrix that is not positive definite or not finite, the envelope of the block pattern;
+* the compiled Newton corrector on a path through unstable states (where it hands the
+  iterations with a tangent that is not positive definite back to numpy's or scipy's LU):
+  the same stability record, iterations and K_B as the numpy kernel; a NaN state refused;
 * the kernel switch: names, ``auto``, the default restored after the block, a clear error for
   an unknown name or a missing numba, the process default from ``KRESLING_KERNEL`` (fresh
   processes), and the sweep's choice.
@@ -84,6 +90,121 @@ def test_results_equal_the_numpy_kernel(design):
         assert got == pytest.approx(want, rel=RESULT_TOL, abs=0.0)
     assert out["numba"][1] == pytest.approx(out["numpy"][1], rel=RESULT_TOL, abs=0.0)
     assert out["numba"][2] == out["numpy"][2]
+
+
+def _kff(design, scale=None):
+    """``K_ff`` and its envelope at a converged state of the bend at state (1) (positive
+    definite), or at a random deformation of that size [m]."""
+    bend = three_point_bend(design, 1)
+    s = bend.assembly.structure
+    bc, _ = bend_boundary_conditions(bend.assembly, 5e-3)
+    blocks = s._blocks(bc.free(s.n_dofs), bc.prescribed)
+    u = bend.path.displacements[2] if scale is None else _deformed(s, scale, 3)
+    with element_kernel("numba"):
+        _, Kff, _ = s._force_and_blocks(u, blocks)
+    return Kff, blocks.first
+
+
+def _spd(n, seed):
+    m = np.random.default_rng(seed).normal(size=(n, n))
+    return m @ m.T + n * np.eye(n)
+
+
+@pytest.mark.parametrize("design", DESIGNS, ids=["6-0.8-25", "10-0.9-15"])
+def test_the_envelope_covers_the_tangent(design):
+    """``first`` of the block pattern: every nonzero of row i of K_ff's lower triangle lies
+    at or right of column ``first[i]`` (checked on a tangent at a random deformation)."""
+    Kff, first = _kff(design, 5e-3)
+    assert np.all(first <= np.arange(len(first)))
+    cols = np.arange(len(first))
+    assert np.all(Kff[cols[None, :] < first[:, None]] == 0.0)
+    assert np.any(first > 0)  # the envelope is narrower than the dense triangle
+
+
+def test_envelope_cholesky_and_solve_equal_numpy():
+    from bar_hinge._compiled import envelope_cholesky, envelope_solve
+
+    cases = [_kff(d) for d in DESIGNS]  # 92 and 148 free DOFs: n % 3 = 2 and 1
+    cases += [(_spd(n, n), np.zeros(n, dtype=np.int64)) for n in (1, 2, 3, 4, 5, 9, 147)]
+    for A, first in cases:
+        L, status = envelope_cholesky(A, first)
+        assert status == 0
+        L0 = np.linalg.cholesky(A)
+        np.testing.assert_allclose(L, L0, rtol=0, atol=TOL * np.abs(L0).max())
+        b = np.random.default_rng(len(A)).normal(size=(len(A), 2))
+        x0 = np.linalg.solve(A, b)
+        x = envelope_solve(L, first, b)
+        np.testing.assert_allclose(x, x0, rtol=0, atol=TOL * np.abs(x0).max() * np.linalg.cond(A))
+
+
+def test_envelope_cholesky_status():
+    from bar_hinge._compiled import envelope_cholesky
+
+    Kff, first = _kff(DESIGNS[1])
+    n = len(Kff)
+    assert envelope_cholesky(Kff, first)[1] == 0
+    for row in (0, 1, 2, 100, n - 1):  # in a block of three rows and in the rows left over
+        A = Kff.copy()
+        A[row, row] = -abs(A[row, row])
+        assert envelope_cholesky(A, first)[1] == 1
+        assert np.linalg.eigvalsh(A).min() < 0
+    for i, j, value in ((100, 97, np.inf), (7, 100, np.nan), (n - 1, n - 1, np.inf)):
+        A = Kff.copy()
+        A[i, j] = value  # also in the upper triangle, which the factorization does not read
+        assert envelope_cholesky(A, first)[1] == 2
+
+
+@pytest.mark.parametrize("lapack", ["numpy", "scipy"])
+def test_a_path_through_unstable_states_equals_the_numpy_kernel(lapack, monkeypatch):
+    """Ring supports, (8, 0.8, 15) at state (0): the path loses stability near 3.75 mm, so the
+    compiled corrector meets tangents that are not positive definite and hands those
+    iterations to the LU solve of the LAPACK in use; the path equals the numpy kernel's."""
+    from bar_hinge import _compiled, solvers
+
+    design = KreslingDesign.from_mm(8, 30.0, 15.0, 0.8)
+    outcomes = []
+    original = solvers._System.newton_iterations
+
+    def counted(self, *args):
+        result = original(self, *args)
+        outcomes.append(result[0])
+        return result
+
+    monkeypatch.setattr(solvers._System, "newton_iterations", counted)
+    out = {}
+    with solvers.dense_lapack(lapack):
+        for kernel in ("numpy", "numba"):
+            with element_kernel(kernel):
+                out[kernel] = three_point_bend(
+                    design, 0, support="ring", check_stability=False, n_steps=10
+                )
+    assert _compiled.NOT_POSITIVE_DEFINITE in outcomes
+    assert _compiled.CONVERGED in outcomes
+    got, want = out["numba"], out["numpy"]
+    assert list(got.path.positive_definite) == list(want.path.positive_definite)
+    assert not all(want.path.positive_definite)
+    assert list(got.path.iterations) == list(want.path.iterations)
+    for name in ("K_B_fit", "K_B_tangent", "K_B_secant"):
+        assert getattr(got, name) == pytest.approx(getattr(want, name), rel=RESULT_TOL, abs=0.0)
+    u = want.path.displacements
+    np.testing.assert_allclose(got.path.displacements, u, rtol=0, atol=1e-11 * np.abs(u).max())
+
+
+def test_the_compiled_corrector_refuses_a_nan_state():
+    from bar_hinge import _compiled
+    from bar_hinge.solvers import _System
+
+    a = build_assembly(DESIGNS[0], [1, 0])
+    s = a.structure
+    bc, _ = bend_boundary_conditions(a, 5e-3)
+    free = bc.free(s.n_dofs)
+    with element_kernel("numba"):
+        system = _System(s, free, bc.prescribed, records_stability=True)
+        assert system.compiled_newton
+        u = np.zeros(s.n_dofs)
+        u[free[3]] = np.nan
+        outcome, it, *_ = system.newton_iterations(u, np.zeros(s.n_dofs), 1e-9, 0.0, 5, 1.0)
+        assert (outcome, it) == (_compiled.NOT_FINITE, 0)
 
 
 def test_the_kernel_switch():
