@@ -335,10 +335,10 @@ def _initial_slope(
 ) -> float:
     """dF/dy at y = 0 from the linear stiffness (static condensation) [N/m].
 
-    With the compiled kernel the four blocks come from two block assemblies and ``K_ff`` is
-    solved by the compiled envelope Cholesky (as the solver does); numpy's LU of the sliced
-    dense tangent otherwise, or where ``K_ff`` is not positive definite.  The two agree to
-    round-off (tests/bar_hinge/test_compiled_kernel.py).
+    With the compiled kernel the rows and columns of the free and the pushed DOFs come from
+    one block assembly and ``K_ff`` is solved by the compiled envelope Cholesky (as the solver
+    does); numpy's LU of the sliced dense tangent otherwise, or where ``K_ff`` is not
+    positive definite.  The two agree to round-off (tests/bar_hinge/test_compiled_kernel.py).
     """
     structure = assembly.structure
     free = bc.free(structure.n_dofs)
@@ -349,13 +349,14 @@ def _initial_slope(
         and type(structure).force_and_stiffness is BarHingeStructure.force_and_stiffness
     ):
         compiled = _compiled_module()
-        rows_f = structure._blocks(free, pushed)
-        _, Kff, Kfp = structure._force_and_blocks(z, rows_f)
-        L, status = compiled.envelope_cholesky(Kff, rows_f.first)
+        nf = len(free)
+        both = structure._blocks(np.concatenate([free, pushed]), np.zeros(0, dtype=np.int64))
+        _, K, _ = structure._force_and_blocks(z, both)  # rows and columns: free, then pushed
+        first = both.first[:nf]  # the envelope of K_ff (its columns come first)
+        L, status = compiled.envelope_cholesky(np.ascontiguousarray(K[:nf, :nf]), first)
         if status == 0:
-            _, Kpp, Kpf = structure._force_and_blocks(z, structure._blocks(pushed, free))
-            u_f = -compiled.envelope_solve(L, rows_f.first, (Kfp @ u_p)[:, None])[:, 0]
-            return float(-(Kpf @ u_f + Kpp @ u_p).sum())
+            u_f = -compiled.envelope_solve(L, first, (K[:nf, nf:] @ u_p)[:, None])[:, 0]
+            return float(-(K[nf:, :nf] @ u_f + K[nf:, nf:] @ u_p).sum())
     _, K = structure.force_and_stiffness(z, dense=True)
     Kff = K[np.ix_(free, free)]
     Kfp = K[np.ix_(free, pushed)]
