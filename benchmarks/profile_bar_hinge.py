@@ -17,10 +17,15 @@ For the design (10, 0.9, 15) at state (0) (the Table's largest system: 165 DOFs,
 
 * ``... (numba)``: the same with the compiled element kernel (``element_kernel("numba")``)
   where the tree has it, and its Cholesky substitution;
+* ``envelope Cholesky``, ``envelope substitution``: the compiled factorization and solve
+  within the envelope of ``K_ff`` (``bar_hinge._compiled``), where the tree has them;
 * the breakdown of one bend inside the solver, per kernel: the CPU time of every call of
   ``_System.assemble`` (assembly), of ``_System.solve`` and ``_System.positive_definite``
-  (factorization and solves, the stability record included) and the rest (predictor,
-  residuals, checks, bookkeeping, building the module, K_B), best of ``--repeats // 10`` bends.
+  (factorization and solves, the stability record included), of
+  ``_System.newton_iterations`` where the tree has it (the compiled corrector: assembly,
+  factorization and solves of a step's iterations in one call) and the rest (predictor,
+  residuals, checks, bookkeeping, building the module, K_B), best of ``--repeats // 10``
+  bends, and the calls of each.
 
 ``--cprofile`` also prints the 15 most expensive functions of 20 bends.  Uses the public
 API (and the private kernels when present), so any version can be profiled by setting
@@ -68,11 +73,16 @@ def _breakdown(bend, repeats: int) -> dict:
     """CPU time of one bend by part [s], the best bend of ``repeats`` (see the docstring)."""
     from bar_hinge import solvers
 
-    spent = {"assembly": 0.0, "factorization and solves": 0.0}
-    counts = {"assembly": 0, "factorization and solves": 0}
+    parts = ["assembly", "factorization and solves"]
+    if hasattr(solvers._System, "newton_iterations"):
+        parts.append("compiled corrector")
+    spent = dict.fromkeys(parts, 0.0)
+    counts = dict.fromkeys(parts, 0)
     originals = {}
 
     def timed(name, part):
+        if part not in spent:
+            return
         original = getattr(solvers._System, name)
         originals[name] = original
 
@@ -89,6 +99,7 @@ def _breakdown(bend, repeats: int) -> dict:
     timed("assemble", "assembly")
     timed("solve", "factorization and solves")
     timed("positive_definite", "factorization and solves")
+    timed("newton_iterations", "compiled corrector")
     best = None
     try:
         bend()
@@ -104,7 +115,8 @@ def _breakdown(bend, repeats: int) -> dict:
     finally:
         for name, original in originals.items():
             setattr(solvers._System, name, original)
-    best["rest"] = best["total"] - best["assembly"] - best["factorization and solves"]
+    best["rest"] = best["total"] - sum(best[part] for part in parts)
+    best["parts"] = [*parts, "rest"]
     return best
 
 
@@ -205,6 +217,24 @@ def main() -> None:
         L = np.linalg.cholesky(Kff)
         b2 = b.reshape(-1, 1)
         rows.append(("compiled Cholesky substitution", _best(lambda: cho(L, b2), R)))
+        from bar_hinge import _compiled
+
+        if hasattr(_compiled, "envelope_cholesky"):
+            first = blocks.first
+            Kc = np.ascontiguousarray(Kff)
+            Le, _ = _compiled.envelope_cholesky(Kc, first)
+            rows.append(
+                (
+                    "envelope Cholesky (compiled)",
+                    _best(lambda: _compiled.envelope_cholesky(Kc, first), R),
+                )
+            )
+            rows.append(
+                (
+                    "envelope substitution (compiled)",
+                    _best(lambda: _compiled.envelope_solve(Le, first, b2), R),
+                )
+            )
     n_bend = max(5, R // 20)
     its = result.iterations
     bends = {}
@@ -229,7 +259,7 @@ def main() -> None:
             f"    inside the solver ({kernel}), best of {max(5, R // 10)} bends, CPU: total "
             f"{1e3 * parts['total']:.2f} ms"
         )
-        for part in ("assembly", "factorization and solves", "rest"):
+        for part in parts["parts"]:
             n = parts["counts"].get(part)
             calls = f", {n} calls, {1e3 * parts[part] / n:.3f} ms each" if n else ""
             print(
