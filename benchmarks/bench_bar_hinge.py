@@ -190,8 +190,8 @@ def _best_of(ms: list[dict]) -> dict:
 def _against(other: Path, rounds: int, repeats: int) -> None:
     """Time ``other`` and this tree alternately in fresh processes; print old, new, ratio.
 
-    "old" is the other tree with its default kernel (numpy's); "new" this tree with each of
-    its kernels.
+    "new" is this tree with each of its kernels, "old" the other tree with the same kernel
+    where it has it, else with its only one (numpy's); the header names both.
     """
     runs: dict[str, list[dict]] = {"old": [], "new": []}
     for _ in range(rounds):
@@ -207,13 +207,15 @@ def _against(other: Path, rounds: int, repeats: int) -> None:
             )
             runs[key].append(json.loads(proc.stdout))
     best = {key: _best_of(ms) for key, ms in runs.items()}
-    old = best["old"]["kernels"]["numpy"]
     print(f"old = {other}, new = {THIS_TREE}; best of {rounds} rounds x {repeats} repeats")
     print(f"load average after the runs: {os.getloadavg()[0]:.2f}")
     for kernel, designs in best["new"]["kernels"].items():
+        old_kernel = kernel if kernel in best["old"]["kernels"] else "numpy"
+        old = best["old"]["kernels"][old_kernel]
         for clock, suffix in (("wall", "_s"), ("CPU", "_cpu_s")):
             print(
-                f"{clock + ' [ms], new ' + kernel:>22} {'both K_B old':>12} {'new':>7} "
+                f"{clock + ' [ms], old ' + old_kernel + ', new ' + kernel:>32} "
+                f"{'both K_B old':>12} {'new':>7} "
                 f"{'new/old':>8} {'new/aim':>8} {'snap old':>9} {'new':>7} {'new/old':>8} "
                 f"{'new/aim':>8} {'its old/new':>12}"
             )
@@ -222,7 +224,7 @@ def _against(other: Path, rounds: int, repeats: int) -> None:
                 ob, nb = o["bend" + suffix], n["bend" + suffix]
                 os_, ns = o["snap" + suffix], n["snap" + suffix]
                 print(
-                    f"{label:>22} {1e3 * ob:12.1f} {1e3 * nb:7.1f} {nb / ob:8.2f} "
+                    f"{label:>32} {1e3 * ob:12.1f} {1e3 * nb:7.1f} {nb / ob:8.2f} "
                     f"{nb / AIM_BEND_S:8.2f} {1e3 * os_:9.1f} {1e3 * ns:7.1f} {ns / os_:8.2f} "
                     f"{ns / AIM_SNAP_S:8.2f} {o['bend_iterations'] + o['snap_iterations']:7d}/"
                     f"{n['bend_iterations'] + n['snap_iterations']:d}"
