@@ -1,11 +1,19 @@
-"""The bar-hinge assembly as one compiled loop (numba; the optional ``fast`` extra).
+"""The bar-hinge assembly as one compiled loop, and the compiled Newton corrector of a
+displacement-controlled step (numba; the optional ``fast`` extra).
 
 Division by zero gives inf or NaN as in numpy (``error_model="numpy"``), which the solvers
 refuse as in the numpy path.  Imported only when the compiled kernel is chosen
 (:func:`bar_hinge.structure.element_kernel`, ``KRESLING_KERNEL=numba``): importing numba
-costs about 0.3 s and loading this module from its cache about 0.3 s more; compiling it,
-the first time in a checkout, about 3.5 s (``cache=True`` keeps the machine code in
-``__pycache__`` for later processes).  See docs/performance.md for the policy.
+and loading this module from its cache cost about 0.5-0.7 s; compiling it, the first time
+in a checkout, about 3.5-5 s (``cache=True`` keeps the machine code in ``__pycache__`` for
+later processes).  See docs/performance.md for the policy.
+
+* :func:`assemble`: the internal force and the tangent's entries, summed into their slots.
+* :func:`envelope_cholesky`, :func:`envelope_solve`: the Cholesky factorization of a
+  symmetric ``K_ff`` within the envelope of its lower triangle (the first column that any
+  element fills in each row, ``_BlockPattern.first``), and the substitution.
+* :func:`newton_iterations`: the corrector of ``solvers._newton_step`` (assembly, residual,
+  acceptance test, factorization, correction, repeated) in one call.
 
 :func:`assemble` computes the same force and stiffness as the numpy kernels of
 :mod:`bar_hinge.elements` (``_bar_force_stiffness``, ``_hinge_force_stiffness``: the
@@ -260,30 +268,9 @@ def load() -> None:
     )
 
 
-@njit(cache=True, nogil=True, error_model="numpy")
-def cho_solve(L, b):  # pragma: no cover - compiled
-    """``x`` with ``L L^T x = b``: ``L`` (n, n) lower triangular (``numpy.linalg.cholesky``),
-    ``b`` (n, k); forward and back substitution."""
-    n, k = b.shape
-    x = np.empty((n, k))
-    for c in range(k):
-        for i in range(n):
-            t = b[i, c]
-            for j in range(i):
-                t -= L[i, j] * x[j, c]
-            x[i, c] = t / L[i, i]
-        for i in range(n - 1, -1, -1):
-            t = x[i, c]
-            for j in range(i + 1, n):
-                t -= L[j, i] * x[j, c]
-            x[i, c] = t / L[i, i]
-    return x
-
-
-def load_cho_solve() -> None:
-    """Load (or compile) :func:`cho_solve`, :func:`envelope_cholesky` and
-    :func:`envelope_solve` for their argument types."""
-    cho_solve(np.eye(1), np.ones((1, 1)))
+def load_envelope_cholesky() -> None:
+    """Load (or compile) :func:`envelope_cholesky` and :func:`envelope_solve` for their
+    argument types."""
     first = np.zeros(1, dtype=np.int64)
     L, _ = envelope_cholesky(np.eye(1), first)
     envelope_solve(L, first, np.ones((1, 1)))

@@ -20,10 +20,14 @@ Linear solves (docs/performance.md)
     the first solve; :func:`dense_lapack` chooses explicitly.  The factorization at a
     converged state serves both its stability record and the next predictor; MGDC solves
     its two right-hand sides at once.  With the compiled element kernel
-    (:func:`bar_hinge.structure.element_kernel`) and numpy's LAPACK, a displacement-control
-    path factorizes by ``numpy.linalg.cholesky`` and solves by compiled substitution
-    (numpy's LU where the block is not positive definite), so that here too one
-    factorization serves the stability record and the next predictor.  Above
+    (:func:`bar_hinge.structure.element_kernel`), a displacement-control path runs the
+    corrector of each Newton step as one compiled call
+    (:func:`bar_hinge._compiled.newton_iterations`: assembly into the free blocks, residual,
+    the same acceptance test, a compiled Cholesky factorization within the envelope of
+    ``K_ff`` and its substitution, the same correction checks), and hands an iteration whose
+    ``K_ff`` is not positive definite, and the rest of that step, back to the Python loop and
+    the LU solve of the dense LAPACK in use; the factor of the converged state serves its
+    stability record and the next predictor.  Above
     ``DENSE_LIMIT`` the tangent is assembled sparse and solved with SuperLU.  A singular
     free-free block raises :class:`ConvergenceError`.  The Newton and MGDC iterations
     themselves (predictors, corrections, acceptance tests) are those of the first version:

@@ -16,11 +16,13 @@ Element kernels (docs/performance.md)
     The assembly computes the element forces and stiffnesses either with the vectorized numpy
     kernels of :mod:`bar_hinge.elements` (``"numpy"``, the default, needs nothing else) or
     with one compiled loop over the elements that adds every entry straight into its slot
-    (``"numba"``, :mod:`bar_hinge._compiled`, the optional ``fast`` extra).  The two agree
-    to round-off.  The compiled kernel pays off over many solves: importing numba and loading
-    the kernel cost about 0.6-0.7 s of CPU per process (a fresh ``kresling bend`` takes 0.13 s
-    in all), its first compilation about 3.5 s once per checkout (cached in
-    ``__pycache__``).  So it is never chosen implicitly for one solve:
+    (``"numba"``, :mod:`bar_hinge._compiled`, the optional ``fast`` extra; with it a
+    displacement-controlled path also runs its Newton corrector compiled, see
+    :mod:`bar_hinge.solvers`).  The two agree to round-off.  The compiled kernel pays off
+    over many solves: importing numba and loading the kernel cost about 0.5-0.7 s of CPU per
+    process (a fresh ``kresling bend`` takes 0.13-0.18 s in all), its first compilation
+    about 3.5-5 s once per checkout (cached in ``__pycache__``).  So it is never chosen
+    implicitly for one solve:
     ``KRESLING_KERNEL=numba`` (or ``auto``: numba if installed, else numpy) when this module
     is imported sets the process default, :func:`element_kernel` chooses inside a block (the
     sweep evaluates its designs inside ``element_kernel("auto")``).
@@ -112,11 +114,6 @@ def element_kernel(kernel: str) -> Iterator[str]:
         _KERNEL.pop()
 
 
-def _compiled_cho_solve():
-    """The compiled Cholesky solve ``(L, b) -> x`` of :mod:`bar_hinge._compiled`."""
-    return _compiled_module().cho_solve
-
-
 def _compiled_assemble():
     """The compiled assembly (imports numba and loads or compiles the kernel once)."""
     return _compiled_module().assemble
@@ -129,7 +126,7 @@ def _compiled_module():
         from . import _compiled
 
         _compiled.load()
-        _compiled.load_cho_solve()
+        _compiled.load_envelope_cholesky()
         _compiled.load_newton_iterations()
         _COMPILED.append(_compiled)
     return _COMPILED[0]

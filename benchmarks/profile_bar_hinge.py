@@ -210,15 +210,17 @@ def main() -> None:
     rows.append(("numpy cholesky", _best(lambda: np.linalg.cholesky(Kff), R)))
     rows.append(("numpy solve (LU + solve)", _best(lambda: np.linalg.solve(Kff, b), R)))
     if "numba" in _kernels():
-        from bar_hinge.structure import _compiled_cho_solve
+        from bar_hinge import structure
 
-        with _kernel("numba"):
-            cho = _compiled_cho_solve()
-        L = np.linalg.cholesky(Kff)
-        b2 = b.reshape(-1, 1)
-        rows.append(("compiled Cholesky substitution", _best(lambda: cho(L, b2), R)))
+        with _kernel("numba"):  # loads the compiled kernels
+            pass
         from bar_hinge import _compiled
 
+        b2 = b.reshape(-1, 1)
+        if hasattr(structure, "_compiled_cho_solve"):  # the second round's substitution
+            L = np.linalg.cholesky(Kff)
+            cho = structure._compiled_cho_solve()
+            rows.append(("compiled Cholesky substitution", _best(lambda: cho(L, b2), R)))
         if hasattr(_compiled, "envelope_cholesky"):
             first = blocks.first
             Kc = np.ascontiguousarray(Kff)
