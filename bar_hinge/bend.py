@@ -210,6 +210,14 @@ def three_point_bend(
         tangent on the free DOFs).  A path through an unstable state has jumped
         between equilibrium branches: it is recomputed with twice the steps, up to
         ``max_refinements`` times, and then :class:`ConvergenceError` is raised.
+
+    Notes
+    -----
+    Many bends in one process (a loop over designs): call this inside
+    ``bar_hinge.structure.element_kernel("auto")``, which uses the compiled kernel and the
+    compiled Newton corrector where numba is installed (both K_B of a Table design in
+    2-6 ms instead of 17-40 ms, after 0.5-0.7 s to load the kernel once per process; the
+    results agree with the default numpy kernel's to about 1e-11, docs/performance.md).
     """
     L = check_bend_input(design, state, n_modules, y_max)
     load_dense_lapack()  # runtime: the solve, not the first import of LAPACK
