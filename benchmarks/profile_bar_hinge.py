@@ -263,6 +263,8 @@ def main() -> None:
         )
         for part in parts["parts"]:
             n = parts["counts"].get(part)
+            if n == 0:
+                continue  # a path that does not use it (the compiled corrector, numpy kernel)
             calls = f", {n} calls, {1e3 * parts[part] / n:.3f} ms each" if n else ""
             print(
                 f"      {part:26s} {1e3 * parts[part]:7.2f} ms "
