@@ -248,10 +248,10 @@ class _System:
             self.free,
             u,
             f_target,
-            rtol,
-            atol,
-            max_iterations,
-            max_correction,
+            float(rtol),  # one compiled signature whatever number types the caller passed
+            float(atol),
+            int(max_iterations),
+            float(max_correction),
         )
         K = (out[: nf * nf].reshape(nf, nf), out[nf * nf : nf * (nf + npres)].reshape(nf, npres))
         if outcome == 0 and status == 0:
