@@ -58,6 +58,10 @@ __all__ = [
 
 DENSE_LIMIT = 1500
 
+#: Outcomes of the compiled corrector, as ``bar_hinge._compiled`` numbers them (not imported
+#: from there: that would import numba; a test checks that they agree).
+_CONVERGED, _DIVERGED, _NOT_FINITE, _NOT_POSITIVE_DEFINITE, _SINGULAR = 0, 1, 2, 3, 4
+
 
 class ConvergenceError(RuntimeError):
     """A nonlinear solve did not converge.
@@ -196,9 +200,9 @@ class _System:
         self.dense = len(free) <= DENSE_LIMIT
         own = type(structure).force_and_stiffness is BarHingeStructure.force_and_stiffness
         self.blocks = structure._blocks(free, pres) if self.dense and own else None
-        # with the compiled kernel and numpy's LAPACK, a path that records its stability
-        # factorizes by Cholesky and solves with the compiled substitution: one factorization
-        # serves the stability record and the next predictor (see _factor)
+        # with the compiled kernel a path that records its stability factorizes by the
+        # compiled envelope Cholesky (LU of the LAPACK in use where K_ff is not positive
+        # definite): one factorization serves the stability record and the next predictor
         self.cholesky = records_stability and kernel_in_use() == "numba"
         # the envelope of K_ff's lower triangle (dense where the pattern is not known)
         self.first = self.blocks.first if self.blocks is not None else np.zeros(len(free), int)
@@ -254,7 +258,7 @@ class _System:
             float(max_correction),
         )
         K = (out[: nf * nf].reshape(nf, nf), out[nf * nf : nf * (nf + npres)].reshape(nf, npres))
-        if outcome == 0 and status == 0:
+        if outcome == _CONVERGED and status == 0:
             self._pending = (K, L)
         return outcome, it, res, f, K
 
@@ -580,11 +584,11 @@ def _newton_step(
         outcome, it, res, f, K = system.newton_iterations(
             u, lam_new * f_ext_ref, rtol, atol, max_iterations, 10.0 * length_scale
         )
-        if outcome == 0:
+        if outcome == _CONVERGED:
             return True, u, f, K, it, res
-        if outcome == 1:
+        if outcome == _DIVERGED:
             return False, u, f, K, it, res
-        if outcome == 2:
+        if outcome == _NOT_FINITE:
             raise ConvergenceError(
                 "NaN or inf in the solution",
                 step=step,
@@ -592,7 +596,7 @@ def _newton_step(
                 residual=float("nan"),
                 load_factor=lam,
             )
-        if outcome == 4:
+        if outcome == _SINGULAR:
             raise ConvergenceError(
                 "singular tangent stiffness on the free DOFs (non-finite solution)",
                 step=step,
@@ -600,6 +604,7 @@ def _newton_step(
                 residual=res,
                 load_factor=lam,
             )
+        # _NOT_POSITIVE_DEFINITE: iteration ``it`` is assembled and not converged
         r = lam_new * f_ext_ref[free] - f[free]
         du = system.solve(K, r, step, it, res, lam)
         if not np.all(np.isfinite(du)) or _norm(du) > 10.0 * length_scale:

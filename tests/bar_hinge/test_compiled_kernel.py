@@ -205,6 +205,22 @@ def test_the_compiled_corrector_refuses_a_nan_state():
         u[free[3]] = np.nan
         outcome, it, *_ = system.newton_iterations(u, np.zeros(s.n_dofs), 1e-9, 0.0, 5, 1.0)
         assert (outcome, it) == (_compiled.NOT_FINITE, 0)
+    # the solver's copy of the outcome codes (it does not import numba)
+    from bar_hinge import solvers
+
+    assert (
+        solvers._CONVERGED,
+        solvers._DIVERGED,
+        solvers._NOT_FINITE,
+        solvers._NOT_POSITIVE_DEFINITE,
+        solvers._SINGULAR,
+    ) == (
+        _compiled.CONVERGED,
+        _compiled.DIVERGED,
+        _compiled.NOT_FINITE,
+        _compiled.NOT_POSITIVE_DEFINITE,
+        _compiled.SINGULAR,
+    )
 
 
 def test_the_kernel_switch():
