@@ -51,6 +51,7 @@ from .solvers import (
     load_dense_lapack,
     solve_displacement_control,
 )
+from .structure import BarHingeStructure, _compiled_module, kernel_in_use
 
 __all__ = ["BendResult", "bend_boundary_conditions", "moment_angle_slope", "three_point_bend"]
 
@@ -209,6 +210,14 @@ def three_point_bend(
         tangent on the free DOFs).  A path through an unstable state has jumped
         between equilibrium branches: it is recomputed with twice the steps, up to
         ``max_refinements`` times, and then :class:`ConvergenceError` is raised.
+
+    Notes
+    -----
+    Many bends in one process (a loop over designs): call this inside
+    ``bar_hinge.structure.element_kernel("auto")``, which uses the compiled kernel and the
+    compiled Newton corrector where numba is installed (both K_B of a Table design in
+    2-6 ms instead of 17-40 ms, after 0.5-0.7 s to load the kernel once per process; the
+    results agree with the default numpy kernel's to about 1e-11, docs/performance.md).
     """
     L = check_bend_input(design, state, n_modules, y_max)
     load_dense_lapack()  # runtime: the solve, not the first import of LAPACK
@@ -332,11 +341,31 @@ def moment_angle_slope(angle: np.ndarray, moment: np.ndarray) -> float:
 def _initial_slope(
     assembly: KreslingAssembly, bc: BoundaryConditions, pushed: np.ndarray, y_max: float
 ) -> float:
-    """dF/dy at y = 0 from the linear stiffness (static condensation) [N/m]."""
+    """dF/dy at y = 0 from the linear stiffness (static condensation) [N/m].
+
+    With the compiled kernel the rows and columns of the free and the pushed DOFs come from
+    one block assembly and ``K_ff`` is solved by the compiled envelope Cholesky (as the solver
+    does); numpy's LU of the sliced dense tangent otherwise, or where ``K_ff`` is not
+    positive definite.  The two agree to round-off (tests/bar_hinge/test_compiled_kernel.py).
+    """
     structure = assembly.structure
-    _, K = structure.force_and_stiffness(np.zeros(structure.n_dofs), dense=True)
     free = bc.free(structure.n_dofs)
     u_p = bc.prescribed_values / y_max  # unit deflection
+    z = np.zeros(structure.n_dofs)
+    if (
+        kernel_in_use() == "numba"
+        and type(structure).force_and_stiffness is BarHingeStructure.force_and_stiffness
+    ):
+        compiled = _compiled_module()
+        nf = len(free)
+        both = structure._blocks(np.concatenate([free, pushed]), np.zeros(0, dtype=np.int64))
+        _, K, _ = structure._force_and_blocks(z, both)  # rows and columns: free, then pushed
+        first = both.first[:nf]  # the envelope of K_ff (its columns come first)
+        L, status = compiled.envelope_cholesky(np.ascontiguousarray(K[:nf, :nf]), first)
+        if status == 0:
+            u_f = -compiled.envelope_solve(L, first, (K[:nf, nf:] @ u_p)[:, None])[:, 0]
+            return float(-(K[nf:, :nf] @ u_f + K[nf:, nf:] @ u_p).sum())
+    _, K = structure.force_and_stiffness(z, dense=True)
     Kff = K[np.ix_(free, free)]
     Kfp = K[np.ix_(free, pushed)]
     u_f = -np.linalg.solve(Kff, Kfp @ u_p)

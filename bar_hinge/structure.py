@@ -16,11 +16,13 @@ Element kernels (docs/performance.md)
     The assembly computes the element forces and stiffnesses either with the vectorized numpy
     kernels of :mod:`bar_hinge.elements` (``"numpy"``, the default, needs nothing else) or
     with one compiled loop over the elements that adds every entry straight into its slot
-    (``"numba"``, :mod:`bar_hinge._compiled`, the optional ``fast`` extra).  The two agree
-    to round-off.  The compiled kernel pays off over many solves: importing numba and loading
-    the kernel cost about 0.6-0.7 s of CPU per process (a fresh ``kresling bend`` takes 0.13 s
-    in all), its first compilation about 3.5 s once per checkout (cached in
-    ``__pycache__``).  So it is never chosen implicitly for one solve:
+    (``"numba"``, :mod:`bar_hinge._compiled`, the optional ``fast`` extra; with it a
+    displacement-controlled path also runs its Newton corrector compiled, see
+    :mod:`bar_hinge.solvers`).  The two agree to round-off.  The compiled kernel pays off
+    over many solves: importing numba and loading the kernel cost about 0.5-0.7 s of CPU per
+    process (a fresh ``kresling bend`` takes 0.13-0.18 s in all), its first compilation
+    about 3.5-5 s once per checkout (cached in ``__pycache__``).  So it is never chosen
+    implicitly for one solve:
     ``KRESLING_KERNEL=numba`` (or ``auto``: numba if installed, else numpy) when this module
     is imported sets the process default, :func:`element_kernel` chooses inside a block (the
     sweep evaluates its designs inside ``element_kernel("auto")``).
@@ -112,20 +114,21 @@ def element_kernel(kernel: str) -> Iterator[str]:
         _KERNEL.pop()
 
 
-def _compiled_cho_solve():
-    """The compiled Cholesky solve ``(L, b) -> x`` of :mod:`bar_hinge._compiled`."""
-    _compiled_assemble()
-    return _COMPILED[1]
-
-
 def _compiled_assemble():
     """The compiled assembly (imports numba and loads or compiles the kernel once)."""
-    if not _COMPILED:
-        from ._compiled import assemble, cho_solve, load, load_cho_solve
+    return _compiled_module().assemble
 
-        load()
-        load_cho_solve()
-        _COMPILED.extend((assemble, cho_solve))
+
+def _compiled_module():
+    """:mod:`bar_hinge._compiled`, its functions loaded (numba imported, the kernels loaded
+    from the cache or compiled, once per process)."""
+    if not _COMPILED:
+        from . import _compiled
+
+        _compiled.load()
+        _compiled.load_envelope_cholesky()
+        _compiled.load_newton_iterations()
+        _COMPILED.append(_compiled)
     return _COMPILED[0]
 
 
@@ -444,6 +447,9 @@ class _BlockPattern:
     index: np.ndarray
     n_free: int
     n_prescribed: int
+    #: ``first[i]``: the first column of row ``i`` of ``K_ff`` that any element fills (the
+    #: envelope of its lower triangle, for :func:`bar_hinge._compiled.envelope_cholesky`)
+    first: np.ndarray
 
     @classmethod
     def build(
@@ -462,4 +468,6 @@ class _BlockPattern:
         index[ff] = r[ff] * nf + cf[ff]
         fp = (r >= 0) & (cp >= 0)
         index[fp] = nf * nf + r[fp] * npres + cp[fp]
-        return cls(index, nf, npres)
+        first = np.arange(nf)
+        np.minimum.at(first, r[ff], cf[ff])
+        return cls(index, nf, npres, first)
