@@ -168,3 +168,34 @@ def snap_figure(paths: Sequence[dict], path: Path) -> str:
     ax.legend(fontsize=7)
     fig.tight_layout()
     return save(fig, path)
+
+
+def fe_snap_figure(panels: Sequence[dict], path: Path) -> str:
+    """Force against shortening, shell FE beside bar-hinge, one panel per design.
+
+    Each panel: ``label``, ``bar_hinge`` and (optionally) ``shell_fe``, each with ``u_mm``
+    [mm] and ``F_N`` [N]; ``stroke_mm`` marks ``L_(1) - L_(0)``.
+    """
+    plt = _plt()
+    n = len(panels)
+    cols = 2 if n > 1 else 1
+    rows = (n + cols - 1) // cols
+    fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 3.1 * rows), squeeze=False)
+    for ax, p in zip(axes.flat, panels, strict=False):
+        bh = p["bar_hinge"]
+        ax.plot(bh["u_mm"], bh["F_N"], "--", color="C1", label="bar-hinge")
+        if p.get("shell_fe") is not None:
+            fe = p["shell_fe"]
+            ax.plot(fe["u_mm"], fe["F_N"], "-", color="C0", lw=1.2, label="shell FE")
+        ax.axhline(0, color="k", lw=0.6)
+        ax.axvline(p["stroke_mm"], color="0.6", lw=0.6, ls=":")
+        ax.set_title(p["label"], fontsize=9)
+        ax.set_xlabel("shortening u [mm]", fontsize=8)
+        ax.set_ylabel("force F [N]", fontsize=8)
+        ax.tick_params(labelsize=7)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+    for ax in list(axes.flat)[n:]:
+        ax.set_visible(False)
+    fig.tight_layout()
+    return save(fig, path)

@@ -56,6 +56,11 @@ REGIONS = ("facet", "crease_valley", "crease_facet_polygon", "crease_mountain", 
 TURN_STEPS = 3
 #: Path-following methods of :func:`kresling_snap_fe`.
 METHODS = ("arc-length", "displacement")
+#: How the arc-length method goes on after its first branch switch.
+CONTINUATIONS = ("displacement", "arc-length")
+#: Iterations of one displacement step of the continuation before it is refused (its
+#: size halved); a step at the smallest size may take a whole energy descent (a jump).
+STEP_ITERATIONS = 30
 
 
 def default_arc_options():
@@ -259,8 +264,89 @@ def _switch_branch(
     return record
 
 
+class _DisplacementSteps:
+    """The continuation past the first loss of stability: displacement steps of the
+    shortening, each solved by the globalized Newton of
+    :func:`shell_fe.branch_switching.descend_to_stable` (no shift to start with, the
+    energy line search) from the secant predictor (the last step's increment, scaled),
+    the tangent predictor after a jump; a stable state ends a step.  The step size grows
+    (x 1.5, up to ``du_max``, half the target step ``stroke / n_steps``) after a step of
+    at most 8 iterations and halves after one of more than 20; a step that does not
+    reach a stable state in :data:`STEP_ITERATIONS` iterations is refused and halved, and
+    at ``du_min`` the caller makes the jump (the whole descent, :func:`_switch_branch`)."""
+
+    def __init__(self, problem, lam, previous, *, u_first, u_max, du_max, du_min, track,
+                 verbose=False):  # fmt: skip
+        self.problem = problem
+        self.lam = float(lam)
+        self._prev = previous
+        self.u_first, self.u_max = u_first, u_max
+        self.du_max, self.du_min = du_max, du_min
+        self.du = float(track.get("du", du_min))
+        self.verbose = verbose
+
+    def previous(self):
+        """``(dw, dlam)`` of the last step (``(None, 0.0)`` after a jump)."""
+        return (None, 0.0) if self._prev is None else self._prev
+
+    def jumped(self, lam_to: float) -> None:
+        """The caller's jump reached a stable state at ``lam_to``."""
+        self.lam = lam_to
+        self._prev = None
+
+    def step(self) -> dict:
+        """One step: ``{"kind": "state" | "refused", "iterations", "jump", "lam_to", "why"}``;
+        on ``"state"`` the problem holds the new stable state."""
+        from .branch_switching import descend_to_stable
+
+        prob = self.problem
+        w = prob.w
+        lam_to = min(self.lam + self.du / self.u_first, self.u_max / self.u_first)
+        saved = w.x.array.copy()
+        if self._prev is not None:
+            dw, dlam = self._prev
+            w.x.array[:] = saved + ((lam_to - self.lam) / dlam) * dw
+            w.x.scatter_forward()
+        else:
+            prob._factor(prob.tangent())
+            prob._tangent_predictor(self.lam, lam_to)
+        res = descend_to_stable(
+            prob,
+            lam_to,
+            np.zeros_like(saved),
+            0.0,
+            mu_start=0.0,
+            max_iterations=STEP_ITERATIONS,
+            verbose=self.verbose,
+        )
+        if res.converged:
+            self._prev = (w.x.array - saved, lam_to - self.lam)
+            self.lam = lam_to
+            if res.iterations <= 8:
+                self.du = min(self.du_max, 1.5 * self.du)
+            elif res.iterations > 20:
+                self.du = max(self.du_min, 0.5 * self.du)
+            return {"kind": "state", "iterations": res.iterations, "jump": False}
+        w.x.array[:] = saved
+        w.x.scatter_forward()
+        at_min = self.du <= self.du_min * (1 + 1e-9)
+        why = (
+            f"a displacement step of {self.du * 1e3:.3g} mm found no stable state in "
+            f"{STEP_ITERATIONS} iterations"
+        )
+        if not at_min:
+            self.du = max(self.du_min, 0.5 * self.du)
+        return {
+            "kind": "refused",
+            "iterations": res.iterations,
+            "jump": at_min,
+            "lam_to": lam_to,
+            "why": why,
+        }
+
+
 #: Version of the checkpoint layout (part of the fingerprint).
-CHECKPOINT_VERSION = 2
+CHECKPOINT_VERSION = 3
 
 
 def _fingerprint(problem, **settings) -> str:
@@ -473,6 +559,7 @@ def kresling_snap_fe(
     max_switches: int = 40,
     switch_amplitude: float = 0.5e-3,
     switch_step: float = 0.005,
+    continuation: str = "displacement",
     checkpoint=None,
     allow_partial: bool = False,
     vtk_path=None,
@@ -552,6 +639,8 @@ def kresling_snap_fe(
 
     if method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}, got {method!r}")
+    if continuation not in CONTINUATIONS:
+        raise ValueError(f"continuation must be one of {CONTINUATIONS}, got {continuation!r}")
     if isinstance(vertex_size, str):
         if vertex_size != "auto":
             raise ValueError(f"vertex_size must be a size [m], 'auto' or None, got {vertex_size!r}")
@@ -572,6 +661,7 @@ def kresling_snap_fe(
 
         vtk_path = check_time_series_path(vtk_path, "vtk_path")
     t0 = time.perf_counter()
+    track_mode = None
     stroke = design.module_length(1) - design.module_length(0)
     u_max = stroke_factor * stroke
     displacement = method == "displacement"
@@ -646,11 +736,12 @@ def kresling_snap_fe(
                 **scene_settings,
                 options=options,
                 newton=newton,
-                arc=None if arc is None else replace(arc, max_steps=1, verbose=False),
+                arc=replace(arc or default_arc_options(), max_steps=1, verbose=False),
                 switch_fraction=switch_fraction,
                 branch_switching=branch_switching,
                 switch_amplitude=switch_amplitude,
                 switch_step=switch_step,
+                continuation=continuation,
             )
             ck = _read_checkpoint(checkpoint, fingerprint)
         if ck is not None:
@@ -757,7 +848,7 @@ def kresling_snap_fe(
                      cutbacks, arc_steps)  # fmt: skip
             last = None
             ending = "complete"
-            while True:
+            while track.get("mode") != "displacement":
                 cur.clear()
                 base.update(iterations=iterations, cutbacks=cutbacks, arc_steps=arc_steps)
                 try:
@@ -855,6 +946,13 @@ def kresling_snap_fe(
                         )
                     break
                 track["back"] = 0
+                if continuation == "displacement":
+                    # past the first loss of stability: displacement steps (below)
+                    track["mode"] = "displacement"
+                    track["du"] = switch_step * stroke
+                    save(lam_c, None, 0.0, float("nan"), 0.0, iterations, cutbacks,
+                         arc_steps)  # fmt: skip
+                    break
                 # the tangent predictor from the stable state, with the last arc length
                 # that converged (not the first one: after a switch the path is seldom
                 # smoother than before it)
@@ -862,9 +960,72 @@ def kresling_snap_fe(
                 resume = (dl_good, 0.0)
                 save(lam_c, None, 0.0, dl_good, 0.0, iterations, cutbacks,
                      arc_steps)  # fmt: skip
+            if track.get("mode") == "displacement" and ending == "complete":
+                if ck is not None and track.get("mode") == "displacement" and last is None:
+                    lam_c = lam_1
+                    prev = None if not len(ck["dw"]) else (np.asarray(ck["dw"]), float(ck["dlam"]))
+                else:
+                    prev = None
+                state = _DisplacementSteps(
+                    problem,
+                    lam_c,
+                    prev,
+                    u_first=u_first,
+                    u_max=u_max,
+                    du_max=0.5 * stroke / n_steps,
+                    du_min=switch_step * stroke / 8,
+                    track=track,
+                    verbose=arc.verbose,
+                )
+                while state.lam * u_first < u_max * (1 - 1e-9):
+                    if arc_steps + track.get("disp_steps", 0) >= arc.max_steps:
+                        ending = f"ended after {arc.max_steps} steps"
+                        break
+                    outcome = state.step()
+                    iterations += outcome["iterations"]
+                    if outcome["kind"] == "refused":
+                        cutbacks += 1
+                        if not outcome["jump"]:
+                            continue
+                        if len(switches) >= max_switches:
+                            ending = f"stopped after {max_switches} branch switches"
+                            break
+                        record = _switch_branch(
+                            problem,
+                            state.lam,
+                            outcome["lam_to"],
+                            0,
+                            switch_amplitude,
+                            shortening,
+                            force_of,
+                            failure=outcome["why"],
+                            verbose=arc.verbose,
+                        )
+                        switches.append(record)
+                        iterations += record["iterations"]
+                        if not record["converged"] or record["negative_pivots"] != 0:
+                            ending = (
+                                f"branch switching failed at u = {state.lam * u_first * 1e3:.3f}"
+                                f" mm ({record['reason']})"
+                            )
+                            if not allow_partial:
+                                raise SolverError(
+                                    f"FE snap: {ending}; F = {force_of(problem):.4g} N"
+                                )
+                            break
+                        state.jumped(outcome["lam_to"])
+                    rec(-1, state.lam, problem)
+                    seg_u.append(state.lam * u_first)
+                    seg_F.append(force_of(problem))
+                    seg_neg.append(0)
+                    track["disp_steps"] = track.get("disp_steps", 0) + 1
+                    track["du"] = state.du
+                    dw, dlam = state.previous()
+                    save(state.lam, dw, dlam, float("nan"), 0.0, iterations, cutbacks,
+                         arc_steps)  # fmt: skip
             u_end = seg_u[-1] if seg_u else lam_1 * u_first
             F_end = seg_F[-1] if seg_F else force[-1]
-            if ending == "complete" and u_end < u_max:
+            if ending == "complete" and u_end < u_max * (1 - 1e-9):
                 ending = (
                     f"turned back in u at {track['best'] * 1e3:.3f} mm"
                     if track["back"] >= TURN_STEPS
@@ -874,19 +1035,26 @@ def kresling_snap_fe(
                 why = (
                     f"the path turns back in u at {track['best'] * 1e3:.3f} mm "
                     "(a limit point in u or a bifurcation of the symmetric path)"
-                    if track["back"] >= TURN_STEPS
-                    else f"the arc length ended after {arc.max_steps} steps"
+                    if track["back"] >= TURN_STEPS and track.get("mode") != "displacement"
+                    else ending
+                )
+                arc_info = (
+                    ""
+                    if last is None
+                    else f", last arc length {last.arc_lengths[-1]:.3g} m, residual "
+                    f"{last.residuals[-1]:.3e}"
                 )
                 raise SolverError(
                     f"FE snap: {why}; last state u = {u_end * 1e3:.3f} mm of "
                     f"{u_max * 1e3:.3f} mm, F = {F_end:.4g} N, "
                     f"{int(seg_neg[-1]) if seg_neg else 0} negative pivots, "
-                    f"{arc_steps} arc-length steps, last arc length "
-                    f"{last.arc_lengths[-1]:.3g} m, residual {last.residuals[-1]:.3e}"
+                    f"{arc_steps} arc-length steps, {track.get('disp_steps', 0)} "
+                    f"displacement steps{arc_info}"
                 )
             u = np.concatenate([u, np.array(seg_u, dtype=float)])
             force = np.concatenate([force, np.array(seg_F, dtype=float)])
             negs = np.concatenate([negs, np.array(seg_neg, dtype=int)])
+            track_mode = track.get("mode")
     finally:
         problem.destroy()
     if frames:
@@ -911,7 +1079,11 @@ def kresling_snap_fe(
         steps=len(u) - 1,
         newton_iterations=iterations,
         cutbacks=cutbacks,
-        method=("arc length (cylindrical, Crisfield)" + (" + branch switching" if switches else ""))
+        method=(
+            "arc length (cylindrical, Crisfield)"
+            + (" + branch switching" if switches else "")
+            + (" + displacement steps" if track_mode == "displacement" else "")
+        )
         if not displacement
         else "displacement control",
         h=h,

@@ -135,7 +135,8 @@ def test_switching_on_two_ranks_matches_serial():
     ser = mod.switch_case()
     assert par["negative_pivots_flat"] == ser["negative_pivots_flat"] == 1
     np.testing.assert_allclose(par["eigenvalues"], ser["eigenvalues"], rtol=1e-8)
-    assert par["converged"] and ser["converged"]
+    assert par["converged"]
+    assert ser["converged"]
     assert par["negative_pivots_end"] == ser["negative_pivots_end"] == 0
     assert par["force"] == pytest.approx(ser["force"], rel=1e-6)
     assert par["amplitude"] == pytest.approx(ser["amplitude"], rel=1e-6)

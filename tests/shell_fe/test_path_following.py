@@ -175,35 +175,76 @@ def test_roof_two_ranks_match_serial():
 
 @pytest.mark.slow
 def test_kresling_fe_snap_resumes_from_checkpoint(tmp_path):
-    """An FE snap interrupted after 1 arc-length step (the step limit) and resumed from its
-    checkpoint follows the path of the uninterrupted run (u, F to 1e-10; the same pivot
-    counts and iteration totals); a checkpoint of other options is refused."""
+    """An FE snap interrupted by its step limit and resumed from its checkpoint follows the
+    path of the uninterrupted run (u, F to 1e-10; the same pivot counts, switches and
+    iteration totals): once in the arc-length phase (after 1 step) and once in the
+    displacement steps after the branch switch; a checkpoint of other options is refused."""
     from dataclasses import replace
 
     from bar_hinge.design import KreslingDesign
-    from shell_fe.path_following import ArcLengthOptions
+    from shell_fe.kresling_snap_nl import default_arc_options
 
     d = KreslingDesign.from_mm(8, 30.0, 30.0, 0.8)
     kw = dict(
-        stroke_factor=0.3,
-        n_steps=10,
+        stroke_factor=0.55,
+        n_steps=20,
         h=48e-3,
         strip_along=24e-3,
         vertex_size=None,
         allow_partial=True,
     )
-    arc = ArcLengthOptions(1.0, max_steps=3, desired_iterations=8)
-    ref = kresling_snap_fe(d, arc=arc, **kw)
-    ck = tmp_path / "snap.npz"
-    part = kresling_snap_fe(d, arc=replace(arc, max_steps=1), checkpoint=ck, **kw)
-    assert ck.exists()
-    assert len(part.u) < len(ref.u)
-    res = kresling_snap_fe(d, arc=arc, checkpoint=ck, **kw)
-    assert len(res.u) == len(ref.u) > len(part.u)
-    np.testing.assert_allclose(res.u, ref.u, rtol=0, atol=1e-10 * ref.u.max())
-    np.testing.assert_allclose(res.force, ref.force, rtol=0, atol=1e-10 * ref.force.max())
-    assert list(res.negative_pivots) == list(ref.negative_pivots)
-    assert res.newton_iterations == ref.newton_iterations
-    assert res.energy.values.shape == ref.energy.values.shape
+    arc = default_arc_options()
+    ref = kresling_snap_fe(d, **kw)
+    assert ref.complete
+    assert len(ref.switches) == 1
+    assert "displacement steps" in ref.method
+    for limit, ck in ((1, tmp_path / "arc.npz"), (15, tmp_path / "disp.npz")):
+        part = kresling_snap_fe(d, arc=replace(arc, max_steps=limit), checkpoint=ck, **kw)
+        assert ck.exists()
+        assert not part.complete
+        assert len(part.u) < len(ref.u)
+        res = kresling_snap_fe(d, checkpoint=ck, **kw)
+        assert len(res.u) == len(ref.u)
+        np.testing.assert_allclose(res.u, ref.u, rtol=0, atol=1e-10 * ref.u.max())
+        np.testing.assert_allclose(res.force, ref.force, rtol=0, atol=1e-10 * ref.force.max())
+        assert list(res.negative_pivots) == list(ref.negative_pivots)
+        assert res.newton_iterations == ref.newton_iterations
+        assert len(res.switches) == len(ref.switches)
+        assert res.energy.values.shape == ref.energy.values.shape
+    assert len(part.switches) == 1  # the second one stopped after the switch
     with pytest.raises(ValueError, match="fingerprint"):
-        kresling_snap_fe(d, arc=arc, checkpoint=ck, **{**kw, "stroke_factor": 0.35})
+        kresling_snap_fe(d, checkpoint=ck, **{**kw, "stroke_factor": 0.5})
+
+
+@pytest.mark.slow
+def test_kresling_fe_snap_whole_path_with_branch_switching():
+    """(8, 0.8, 30), h = 48 mm ungraded (7497 DOFs), the default method: the whole stroke
+    (1.1 x L_(1) - L_(0)) through the limit point, a loss of stability of the followed
+    branch bridged by a branch switch (a jump of the force at nearly fixed shortening) and
+    the stiffening at the end of the stroke; every state stable except isolated ones each
+    followed by the stable state at their shortening.  Measured: F_snap 4.7820 N at
+    12.93 mm (the displacement-control mesh study: 4.7815 N), one switch at 23.71 mm
+    (3.773 -> 1.744 N), then displacement steps; F_min 0.1047 N (0.1046 N with the
+    arc-length continuation; this coarse ungraded mesh is not bistable, the graded
+    meshes are: docs/shell_fe_snap.md), 46 states, 415 iterations, about 30 s."""
+    from bar_hinge.design import KreslingDesign
+
+    d = KreslingDesign.from_mm(8, 30.0, 30.0, 0.8)
+    r = kresling_snap_fe(
+        d, h=48e-3, strip_along=24e-3, n_steps=20, vertex_size=None, allow_partial=True
+    )
+    assert r.complete
+    assert r.u[-1] >= 1.1 * r.stroke * (1 - 1e-9)
+    assert r.F_snap == pytest.approx(4.7815, rel=2e-3)
+    assert 11e-3 < r.u_snap < 14e-3
+    assert len(r.switches) >= 1
+    assert all(sw["converged"] for sw in r.switches)
+    drops = [sw["F_before_N"] - sw["F_after_N"] for sw in r.switches]
+    assert max(drops) > 1.0  # a real jump, not a displacement step
+    neg = r.negative_pivots
+    for i in np.flatnonzero(neg > 0):
+        assert neg[i + 1] == 0
+        assert r.u[i + 1] == pytest.approx(r.u[i])
+    assert r.F_min == pytest.approx(0.1046, rel=0.2)
+    assert r.force[-1] > r.F_min + 5.0  # the end of the stroke: the module stiffens
+    assert r.energy.values.shape[0] == len(r.u)

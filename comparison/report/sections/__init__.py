@@ -32,8 +32,8 @@ SECTIONS = (
     pictures,
     sweep,
     arm,
-    snap,
     bistability,
+    snap,
 )
 
 __all__ = ["SECTIONS"]

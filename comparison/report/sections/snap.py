@@ -1,7 +1,14 @@
-"""Section 8, the axial snap-through: shell FE beside bar-hinge
+"""Section 9, the axial snap-through: shell FE beside bar-hinge
 (:func:`shell_fe.kresling_snap_nl.kresling_snap_fe`, :func:`bar_hinge.snap.axial_snap_through`;
-``docs/shell_fe_snap.md``).  An extended study: only with ``kresling report --with fe-snap``
-(full report with FE)."""
+``docs/shell_fe_snap.md``).
+
+Full report with FE.  The bar-hinge paths are computed; the whole FE paths (5-15 minutes
+each on the graded h = 48 mm mesh) are the stored ones of
+:mod:`comparison.studies.fe_snap_paths`, each shown only where the report's own short FE
+run of its scene (the displacement phase and one arc-length step, 10-40 s) equals the
+stored path's first states.  ``kresling report --with fe-snap`` computes the whole FE paths
+instead (cached).
+"""
 
 from __future__ import annotations
 
@@ -10,22 +17,18 @@ from ..context import Context, Section
 from ..page import html_table
 
 KEY = "snap"
-TITLE = "8. Axial snap-through: shell FE beside bar-hinge"
+TITLE = "9. Axial snap-through: shell FE beside bar-hinge"
 
 #: The designs (N, lam, L0 mm) of the section; R = 30 mm.
 DESIGNS = ((8, 0.8, 30.0), (10, 0.9, 15.0), (8, 0.8, 15.0), (4, 0.7, 30.0))
-#: The FE path: (8, 0.8, 30), displacement control to 0.5 of the stroke (the limit point
-#: and the falling branch up to the instability near 0.46 of the stroke), mesh h = 32 mm,
-#: strip_along = 16 mm, graded to the ring vertices.
-FE_DESIGN = (8, 0.8, 30.0)
-FE_MESH = {"h_mm": 32.0, "strip_along_mm": 16.0, "graded": True}
-FE_STROKE = 0.44
-FE_STEPS = 14
+#: The FE mesh: h = 48 mm, strip_along = 24 mm, graded to the ring vertices (the mesh of
+#: the stored whole paths; F_snap 2.8 % above the mesh-converged value for (8, 0.8, 30)).
+FE_H_MM = 48.0
 
 
 def n_steps(cfg: ReportConfig) -> int:
-    """Progress items: the bar-hinge paths and the FE path (full FE report only)."""
-    return 2 if cfg.runs("fe-snap") else 0
+    """Progress items: the bar-hinge paths and one FE run per design."""
+    return 1 + len(DESIGNS) if (cfg.fe and not cfg.quick) else 0
 
 
 def _bar_hinge() -> list[dict]:
@@ -45,6 +48,7 @@ def _bar_hinge() -> list[dict]:
                 "u_snap_mm": r.u_snap * 1e3,
                 "F_min_N": r.F_min,
                 "bistable": r.bistable,
+                "u_state0_mm": _state0(r.u * 1e3, r.force),
                 "u_mm": (r.u * 1e3).tolist(),
                 "F_N": r.force.tolist(),
                 "runtime_s": r.runtime,
@@ -53,81 +57,139 @@ def _bar_hinge() -> list[dict]:
     return rows
 
 
-def _fe() -> dict:
-    from bar_hinge.design import KreslingDesign
-    from shell_fe.kresling_scene import DEFAULT_VERTEX_SIZE
+def _state0(u_mm, F_N) -> float | None:
+    """Where the force, negative after the peak, is 0 again (the FE's rule) [mm]."""
+    from shell_fe.kresling_snap_nl import snap_summary
+
+    return snap_summary(u_mm, F_N)[4]
+
+
+def _fe_payload(design, stored: dict, whole: bool) -> dict:
+    from comparison.payloads import fe_snap_payload
+    from comparison.studies.fe_snap_paths import prefix_run
     from shell_fe.kresling_snap_nl import kresling_snap_fe
 
-    N, lam, L0 = FE_DESIGN
-    r = kresling_snap_fe(
-        KreslingDesign.from_mm(N, 30.0, L0, lam),
-        method="displacement",
-        stroke_factor=FE_STROKE,
-        n_steps=FE_STEPS,
-        h=FE_MESH["h_mm"] * 1e-3,
-        strip_along=FE_MESH["strip_along_mm"] * 1e-3,
-        vertex_size=DEFAULT_VERTEX_SIZE if FE_MESH["graded"] else None,
-    )
-    return {
-        "F_snap_N": r.F_snap,
-        "u_snap_mm": r.u_snap * 1e3,
-        "u_mm": (r.u * 1e3).tolist(),
-        "F_N": r.force.tolist(),
-        "negative_pivots": [int(n) for n in r.negative_pivots],
-        "n_dofs": r.n_dofs,
-        "runtime_s": r.runtime,
-    }
+    if whole:
+        vs = stored["vertex_size_mm"]
+        r = kresling_snap_fe(
+            design,
+            h=stored["h_mm"] * 1e-3,
+            strip_width=stored["strip_width_mm"] * 1e-3,
+            strip_along=0.5 * stored["h_mm"] * 1e-3,
+            vertex_size=None if vs is None else vs * 1e-3,
+            n_steps=int(stored["n_steps"]),
+            stroke_factor=float(stored["stroke_factor"]),
+            allow_partial=True,
+        )
+    else:
+        r = prefix_run(design, stored)
+    return fe_snap_payload(r)
 
 
 def build(ctx: Context) -> Section | None:
-    """The snap section (``None`` unless ``--with fe-snap``, with FE, not quick)."""
+    """The snap section (``None`` without the FE or in the quick report)."""
+    from bar_hinge.design import KreslingDesign
+    from comparison import figures
+    from comparison.studies.fe_snap_paths import applies, stored_paths, summary_row
+
     cfg = ctx.cfg
-    if not cfg.runs("fe-snap"):
+    if not cfg.fe or cfg.quick:
         return None
+    whole = cfg.runs("fe-snap")
     bh = ctx.cache.get({"what": "snap_bar_hinge", "designs": DESIGNS}, _bar_hinge)
     ctx.step("bar-hinge snap")
-    fe = ctx.cache.get(
-        {"what": "snap_fe", "design": FE_DESIGN, "mesh": FE_MESH, "stroke": FE_STROKE,
-         "steps": FE_STEPS},
-        _fe,
-    )  # fmt: skip
-    ctx.step("FE snap")
-    summary = [
-        {k: r[k] for k in ("N", "lam", "L0_mm", "stroke_mm", "F_snap_N", "u_snap_mm",
-                           "F_min_N", "bistable")}
-        for r in bh
-    ]  # fmt: skip
-    ref = bh[DESIGNS.index(FE_DESIGN)]
-    import numpy as np
+    stored = stored_paths()
+    summary, checks, panels, curves = [], [], [], []
+    for (N, lam, L0), b in zip(DESIGNS, bh, strict=True):
+        label = f"({N}, {lam:g}, {L0:g})"
+        summary.append(
+            {
+                "design": label,
+                "model": "bar-hinge",
+                "F_snap_N": b["F_snap_N"],
+                "u_snap_mm": b["u_snap_mm"],
+                "F_min_N": b["F_min_N"],
+                "bistable": b["bistable"],
+                "u_state0_mm": b["u_state0_mm"],
+                "stroke_mm": b["stroke_mm"],
+                "complete": True,
+            }
+        )
+        s = stored.get((N, lam, L0, FE_H_MM))
+        panel = {"label": label, "bar_hinge": b, "stroke_mm": b["stroke_mm"], "shell_fe": None}
+        panels.append(panel)
+        if s is None:
+            checks.append({"design": label, "stored FE path": "none", "shown": False})
+            ctx.step(f"FE snap {label}: no stored path")
+            continue
+        design = KreslingDesign.from_mm(N, 30.0, L0, lam)
+        key = {
+            "what": "snap_fe_whole" if whole else "snap_fe_prefix",
+            "design": (N, lam, L0),
+            "scene": {k: s[k] for k in ("h_mm", "strip_width_mm", "vertex_size_mm",
+                                        "n_steps", "stroke_factor")},
+        }  # fmt: skip
+        run = ctx.cache.get(key, lambda d=design, s=s: _fe_payload(d, s, whole))
+        ctx.step(f"FE snap {label}")
+        shown = run if whole else s
+        chk = applies(s, run["u_mm"], run["F_N"])
+        ok = whole or chk["applies"]
+        checks.append(
+            {
+                "design": label,
+                "stored FE path": "computed now (--with fe-snap)" if whole else "stored",
+                "states compared": chk["states"],
+                "largest rel. difference": chk["max_rel_diff"],
+                "shown": ok,
+                "check run time [s]": run["runtime_s"],
+            }
+        )
+        if not ok:
+            continue
+        row = summary_row(shown)
+        summary.append({"design": label, **row, "stroke_mm": shown["stroke_mm"]})
+        panel["shell_fe"] = shown
+        import numpy as np
 
-    curve = [
-        {
-            "u_mm": u,
-            "F_shell_fe_N": f,
-            "F_bar_hinge_N": float(np.interp(u, ref["u_mm"], ref["F_N"])),
-            "negative_pivots_fe": n,
-        }
-        for u, f, n in zip(fe["u_mm"], fe["F_N"], fe["negative_pivots"], strict=True)
-    ]
+        curves += [
+            {
+                "design": label,
+                "u_mm": u,
+                "F_shell_fe_N": f,
+                "F_bar_hinge_N": float(np.interp(u, b["u_mm"], b["F_N"]))
+                if u <= b["u_mm"][-1]
+                else None,
+                "negative_pivots_fe": n,
+            }
+            for u, f, n in zip(shown["u_mm"], shown["F_N"], shown["negative_pivots"], strict=True)
+        ]
+    img = figures.fe_snap_figure(panels, ctx.fig_dir / "snap_fe_bar_hinge.png")
     sec = Section(KEY, TITLE)
     sec.html += [
         "<p>Axial compression of one module from state (1), R = 30 mm: bottom polygon "
         "clamped, top polygon held in x and y and moved axially. Bar-hinge: modified "
         "generalized displacement control to the stroke L<sub>(1)</sub> - "
-        "L<sub>(0)</sub>. F_min &lt; 0: bistable.</p>",
+        "L<sub>(0)</sub>. Shell FE: the geometrically nonlinear shell with the "
+        "bar-consistent sections, displacement control then the displacement-controlled "
+        f"arc length, h = {FE_H_MM:g} mm graded to the ring vertices; where the followed "
+        "branch loses stability the module moves, at that shortening, to the stable state "
+        "an energy descent finds (branch switching: a jump of the force at fixed "
+        "shortening). F_min &lt; 0: bistable; u_state0: where the force is 0 again "
+        "(the stable state (0)). F_snap of the FE on this mesh is 2.8 % above its "
+        "mesh-converged value for (8, 0.8, 30) (<code>docs/shell_fe_snap.md</code>).</p>",
         html_table(summary),
-        "<h3>Shell FE, (8, 0.8, 30)</h3>",
-        f"<p>Nonlinear shell, displacement control to {FE_STROKE} of the stroke, h = "
-        f"{FE_MESH['h_mm']:g} mm graded to the ring vertices, {fe['n_dofs']} DOFs, "
-        f"{fe['runtime_s']:.0f} s: F_snap = {fe['F_snap_N']:.3f} N at "
-        f"{fe['u_snap_mm']:.2f} mm (bar-hinge {ref['F_snap_N']:.3f} N at "
-        f"{ref['u_snap_mm']:.2f} mm). Past about 0.46 of the stroke the symmetric FE path "
-        "has several negative pivots at once and turns back in u (a bifurcation; branch "
-        "switching is not implemented): F_min, bistability and the FE's state (0) are "
-        "not determined (<code>docs/shell_fe_snap.md</code>).</p>",
-        html_table(curve),
+        f'<img src="{img}" alt="force against shortening, shell FE and bar-hinge">',
+        "<h3>Stored FE paths: the check that they apply</h3>",
+        "<p>The whole FE paths take minutes each; they are the stored ones "
+        "(<code>benchmarks/results/kresling_snap/</code>), shown where this report's own "
+        "run of their first states (the displacement phase and one arc-length step on "
+        "the same mesh) equals them to 1e-6.</p>",
+        html_table(checks),
+        "<h3>Shell FE force along the path, bar-hinge at the same shortening</h3>",
+        html_table(curves),
     ]
-    sec.tables["snap_bar_hinge"] = summary
-    sec.tables["snap_fe_curve"] = curve
-    sec.data = {"bar_hinge": bh, "shell_fe": fe}
+    sec.tables["snap_summary"] = summary
+    sec.tables["snap_fe_checks"] = checks
+    sec.tables["snap_fe_curve"] = curves
+    sec.data = {"bar_hinge": bh, "shell_fe_checks": checks}
     return sec

@@ -1,0 +1,119 @@
+"""The stored FE snap-through paths (``docs/shell_fe_snap.md``) and the check that a stored
+path applies to the model a report runs.
+
+A whole FE snap path with branch switching takes minutes to tens of minutes (graded
+h = 48 mm: 5-15 minutes on one core), too long for a report; ``python
+benchmarks/bench_shell_snap.py snap graded 48 N lam L0 --out DIR`` runs one and writes it
+as one JSON file into :data:`STORE_DIR` (the ``kresling snap --model shell-fe --json``
+payload plus the design, the mesh and the energies).  The report shows a stored path only
+where its own short FE run of the same scene, the first phase and the first arc-length
+step (:func:`prefix_run`: the same code, mesh and options give the same states), equals
+the stored path's first states to :data:`SAME_RUN_RTOL`; elsewhere it says the stored path
+does not apply.
+"""
+
+from __future__ import annotations
+
+import json
+import pathlib
+from collections.abc import Mapping
+
+__all__ = [
+    "PREFIX_ARC_STEPS",
+    "SAME_RUN_RTOL",
+    "STORE_DIR",
+    "applies",
+    "prefix_run",
+    "stored_paths",
+    "summary_row",
+]
+
+#: The JSON files of the stored paths behind the tables of ``docs/shell_fe_snap.md``.
+STORE_DIR = pathlib.Path(__file__).resolve().parents[2] / "benchmarks" / "results" / "kresling_snap"
+
+#: Largest relative difference of a force of the prefix run from the stored path for which
+#: the stored path counts as computed with the model of the run (both are deterministic:
+#: the same code gives the same states to round-off).
+SAME_RUN_RTOL = 1e-6
+
+#: Arc-length steps of the prefix run (after the first, displacement-controlled phase).
+PREFIX_ARC_STEPS = 1
+
+#: Keys of a stored path that identify its scene.
+SCENE_KEYS = ("h_mm", "strip_width_mm", "vertex_size_mm", "n_steps", "stroke_factor")
+
+
+def stored_paths(directory: pathlib.Path | None = None) -> dict:
+    """The stored paths, ``(N, lam, L0 mm, h mm) -> payload``; an empty dict when the
+    directory is absent (an installation without the repository's ``benchmarks/``).  Of
+    two files of one design and mesh the later file name wins."""
+    directory = STORE_DIR if directory is None else directory
+    out = {}
+    if not directory.is_dir():
+        return out
+    for path in sorted(directory.glob("*.json")):
+        d = json.loads(path.read_text())
+        g = d["design"]
+        out[(int(g["N"]), float(g["lam"]), float(g["L0_mm"]), float(d["h_mm"]))] = d
+    return out
+
+
+def prefix_run(design, stored: Mapping):
+    """The first states of the stored path's scene, computed now: the displacement phase
+    and :data:`PREFIX_ARC_STEPS` arc-length steps (``kresling_snap_fe`` with the stored
+    mesh and step settings, ``allow_partial``).  Returns the ``FESnapResult``."""
+    from dataclasses import replace
+
+    from shell_fe.kresling_snap_nl import default_arc_options, kresling_snap_fe
+
+    vs = stored["vertex_size_mm"]
+    return kresling_snap_fe(
+        design,
+        h=stored["h_mm"] * 1e-3,
+        strip_width=stored["strip_width_mm"] * 1e-3,
+        strip_along=0.5 * stored["h_mm"] * 1e-3,
+        vertex_size=None if vs is None else vs * 1e-3,
+        n_steps=int(stored["n_steps"]),
+        stroke_factor=float(stored["stroke_factor"]),
+        arc=replace(default_arc_options(), max_steps=PREFIX_ARC_STEPS),
+        allow_partial=True,
+    )
+
+
+def applies(stored: Mapping, u_mm, F_N) -> dict:
+    """Whether ``stored`` was computed with the model of a run whose first states are
+    ``u_mm`` [mm], ``F_N`` [N] (:func:`prefix_run`).
+
+    Returns ``{"applies": bool, "states": int, "max_rel_diff": float}`` (the largest
+    difference of the forces and shortenings relative to the largest stored force and
+    shortening of those states).
+    """
+    n = min(len(u_mm), len(stored["u_mm"]))
+    if n < 2:
+        return {"applies": False, "states": n, "max_rel_diff": float("inf")}
+    su, sf = stored["u_mm"][:n], stored["F_N"][:n]
+    fs = max(abs(f) for f in sf) or 1.0
+    us = max(abs(u) for u in su) or 1.0
+    diff = max(
+        max(abs(a - b) / fs for a, b in zip(F_N[:n], sf, strict=True)),
+        max(abs(a - b) / us for a, b in zip(u_mm[:n], su, strict=True)),
+    )
+    return {"applies": diff <= SAME_RUN_RTOL, "states": n, "max_rel_diff": diff}
+
+
+def summary_row(stored: Mapping) -> dict:
+    """The table row of a stored path (keys with their units)."""
+    return {
+        "model": "shell FE",
+        "F_snap_N": stored["F_snap_N"],
+        "u_snap_mm": stored["u_snap_mm"],
+        "F_min_N": stored["F_min_N"],
+        "bistable": stored["bistable"],
+        "u_state0_mm": stored["u_state0_mm"],
+        "complete": stored["complete"],
+        "h_mm": stored["h_mm"],
+        "n_dofs": stored["n_dofs"],
+        "states": len(stored["u_mm"]),
+        "branch_switches": len(stored["branch_switches"]),
+        "runtime_s": stored["runtime_s"],
+    }

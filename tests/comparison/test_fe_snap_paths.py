@@ -1,0 +1,83 @@
+"""The stored FE snap paths (comparison.studies.fe_snap_paths): reading, the check that a
+stored path applies, and the stored files themselves (their summary values follow from
+their own path)."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from comparison.studies.fe_snap_paths import (
+    SAME_RUN_RTOL,
+    STORE_DIR,
+    applies,
+    stored_paths,
+    summary_row,
+)
+
+
+def _payload(u, F, **extra) -> dict:
+    return {
+        "design": {"N": 8, "lam": 0.8, "L0_mm": 30.0, "R_mm": 30.0},
+        "h_mm": 48.0,
+        "u_mm": list(u),
+        "F_N": list(F),
+        **extra,
+    }
+
+
+def test_stored_paths_reads_a_folder(tmp_path):
+    (tmp_path / "a.json").write_text(json.dumps(_payload([0, 1], [0, 2], F_snap_N=2.0)))
+    got = stored_paths(tmp_path)
+    assert list(got) == [(8, 0.8, 30.0, 48.0)]
+    assert got[(8, 0.8, 30.0, 48.0)]["F_snap_N"] == 2.0
+    assert stored_paths(tmp_path / "missing") == {}
+
+
+def test_applies_compares_the_first_states():
+    s = _payload([0.0, 2.0, 5.0, 9.0], [0.0, 1.5, 3.0, 3.5])
+    assert applies(s, [0.0, 2.0, 5.0], [0.0, 1.5, 3.0])["applies"]
+    near = applies(s, [0.0, 2.0, 5.0], [0.0, 1.5, 3.0 * (1 + 0.5 * SAME_RUN_RTOL)])
+    assert near["applies"]
+    assert near["states"] == 3
+    off = applies(s, [0.0, 2.0, 5.0], [0.0, 1.5, 3.0 * (1 + 3 * SAME_RUN_RTOL)])
+    assert not off["applies"]
+    assert off["max_rel_diff"] == pytest.approx(3 * SAME_RUN_RTOL, rel=1e-6)
+    assert not applies(s, [0.0], [0.0])["applies"]  # nothing to compare
+
+
+@pytest.mark.parametrize("key", sorted(stored_paths()), ids=str)
+def test_stored_path_summary_follows_from_its_path(key):
+    """F_snap, F_min, bistability and u_state0 of every stored file are those of its own
+    force-shortening path (snap_summary), and its states are stable except isolated ones
+    (each followed by a stable state at the same shortening: a branch switch)."""
+    from shell_fe.kresling_snap_nl import snap_summary
+
+    s = stored_paths()[key]
+    u, F = np.array(s["u_mm"]), np.array(s["F_N"])
+    F_snap, u_snap, F_min, bistable, u0 = snap_summary(u, F)
+    assert s["F_snap_N"] == pytest.approx(F_snap, rel=1e-12)
+    assert s["u_snap_mm"] == pytest.approx(u_snap, rel=1e-12)
+    assert s["F_min_N"] == pytest.approx(F_min, rel=1e-12)
+    assert s["bistable"] is bistable
+    assert (s["u_state0_mm"] is None) == (u0 is None)
+    neg = np.array(s["negative_pivots"])
+    for i in np.flatnonzero(neg > 0):
+        assert i + 1 < len(neg)
+        assert neg[i + 1] == 0
+        assert u[i + 1] == pytest.approx(u[i])
+    row = summary_row(s)
+    assert row["states"] == len(u)
+    assert row["branch_switches"] == len(s["branch_switches"])
+
+
+def test_the_report_designs_have_stored_paths():
+    from comparison.report.sections.snap import DESIGNS, FE_H_MM
+
+    have = stored_paths()
+    assert STORE_DIR.is_dir()
+    assert (8, 0.8, 30.0, FE_H_MM) in have
+    assert (10, 0.9, 15.0, FE_H_MM) in have
+    assert {k[:3] for k in have} <= set(DESIGNS)
