@@ -18,7 +18,7 @@ Run (serial; ``OMP_NUM_THREADS=1``):
   design (the stored paths of the report, ``benchmarks/results/kresling_snap``,
   :mod:`comparison.studies.fe_snap_paths`); ``--checkpoint-dir DIR``: a checkpoint per
   design there (an interrupted run resumes); under ``mpiexec -n 2`` (no checkpoint) the
-  same.
+  same, rank 0 printing, the memory summed over the ranks.
 """
 
 from __future__ import annotations
@@ -99,9 +99,16 @@ def snap(
             checkpoint=None if checkpoint_dir is None else f"{checkpoint_dir}/{name}.npz",
         )
         dt = time.perf_counter() - t0
-        peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024.0
+        from mpi4py import MPI
+
+        # the peak resident memory of all ranks together
+        peak = MPI.COMM_WORLD.allreduce(
+            resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024.0, op=MPI.SUM
+        )
         if out is not None:
             _store(out, name, d, r, N, lam, L0, stroke_factor, dt, peak)
+        if MPI.COMM_WORLD.rank != 0:
+            continue
         u0 = "-" if r.u_state0 is None else f"{r.u_state0 * 1e3:.2f}"
         print(
             f"| ({N}, {lam}, {L0:g}) | h {h_mm:g} | {r.n_dofs} | complete {r.complete} |"
