@@ -248,3 +248,52 @@ def test_kresling_fe_snap_whole_path_with_branch_switching():
     assert r.F_min == pytest.approx(0.1046, rel=0.2)
     assert r.force[-1] > r.F_min + 5.0  # the end of the stroke: the module stiffens
     assert r.energy.values.shape[0] == len(r.u)
+
+
+@pytest.mark.slow
+def test_kresling_fe_snap_two_ranks_match_serial():
+    """The first states of the Kresling FE snap under mpiexec -n 2 against the serial ones:
+    the displacement phase and the first arc-length step equal (1e-8); the next step
+    begins with attempts that fail (diverge or do not converge), and how many iterations a
+    failing attempt takes before it is given up depends on round-off (and enters the step
+    control), so the later parallel states are other points of the same path: on the
+    cubic through the serial states within 1e-4 of the force (measured: 4e-6, 2.4e-5).
+    docs/shell_fe_snap.md, "MPI"."""
+    import importlib.util
+    import json
+    import os
+    import pathlib
+    import shutil
+    import subprocess
+    import sys
+
+    case = pathlib.Path(__file__).with_name("_parallel_case_kresling_snap.py")
+    mpiexec = pathlib.Path(sys.executable).with_name("mpiexec")
+    mpiexec = str(mpiexec) if mpiexec.exists() else shutil.which("mpiexec")
+    assert mpiexec, "mpiexec not found next to the interpreter or on PATH"
+    out = subprocess.run(
+        [mpiexec, "-n", "2", sys.executable, str(case)],
+        capture_output=True,
+        text=True,
+        timeout=600,
+        cwd=case.parents[2],
+        env={**os.environ, "OMP_NUM_THREADS": "1"},
+    )
+    assert out.returncode == 0, out.stderr
+    lines = [ln for ln in out.stdout.splitlines() if ln.startswith("{")]
+    assert len(lines) == 1, out.stdout
+    par = json.loads(lines[0])
+    spec = importlib.util.spec_from_file_location("_parallel_case_kresling_snap", case)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    ser = mod.prefix()
+    assert par["n_dofs"] == ser["n_dofs"]
+    assert len(par["u"]) == len(ser["u"]) >= 6
+    n = 4  # the displacement phase (2 steps) and the first arc-length step
+    np.testing.assert_allclose(par["u"][:n], ser["u"][:n], rtol=1e-8, atol=1e-12)
+    np.testing.assert_allclose(par["F"][:n], ser["F"][:n], rtol=1e-8, atol=1e-10)
+    np.testing.assert_allclose(par["energy"][:n], ser["energy"][:n], rtol=1e-8, atol=1e-14)
+    assert par["negative_pivots"] == ser["negative_pivots"]
+    cubic = np.polyfit(ser["u"][2:], ser["F"][2:], 3)
+    for u, f in zip(par["u"][n:], par["F"][n:], strict=True):
+        assert f == pytest.approx(np.polyval(cubic, u), rel=1e-4)
