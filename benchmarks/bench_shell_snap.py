@@ -6,8 +6,9 @@ Run (serial; ``OMP_NUM_THREADS=1``):
   (Sze et al. 2004, section 3.6) on ``n x n`` full-panel meshes (default 8 16 24), both
   thicknesses: the first limit point against the published one, one Markdown row each.
 * ``PYTHONPATH=. python benchmarks/bench_shell_snap.py snap [graded] [h_mm] [N lam L0 ...]
-  [--out DIR] [--checkpoint-dir DIR] [--stroke-factor F]`` (``graded``: the meshes graded
-  to ``DEFAULT_VERTEX_SIZE`` at the ring vertices) - the FE snap path of the designs
+  [--out DIR] [--checkpoint-dir DIR] [--stroke-factor F] [--max-switches M]``
+  (``graded``: the meshes graded to ``DEFAULT_VERTEX_SIZE`` at the ring vertices; ``M``
+  the largest number of branch switches, default 40) - the FE snap path of the designs
   (default (8, 0.8, 30), R = 30 mm) at mesh size ``h_mm`` (default 24; strip_along = h / 2,
   one element across each half strip, w = 1 mm) beside the bar-hinge snap: F_snap, F_min,
   bistability, the FE's state (0) (branch switching where the symmetric path loses
@@ -74,6 +75,7 @@ def snap(
     stroke_factor=1.1,
     out=None,
     checkpoint_dir=None,
+    max_switches: int = 40,
 ) -> None:
     from dataclasses import replace
 
@@ -97,6 +99,7 @@ def snap(
             arc=replace(default_arc_options(), max_steps=max_steps),
             allow_partial=True,
             checkpoint=None if checkpoint_dir is None else f"{checkpoint_dir}/{name}.npz",
+            max_switches=max_switches,
         )
         dt = time.perf_counter() - t0
         from mpi4py import MPI
@@ -189,7 +192,7 @@ def main() -> None:
     graded = "graded" in argv
     argv = [a for a in argv if a != "graded"]
     options = {}
-    for flag in ("--out", "--checkpoint-dir", "--stroke-factor"):
+    for flag in ("--out", "--checkpoint-dir", "--stroke-factor", "--max-switches"):
         if flag in argv:
             i = argv.index(flag)
             options[flag] = argv[i + 1]
@@ -210,6 +213,7 @@ def main() -> None:
         stroke_factor=float(options.get("--stroke-factor", 1.1)),
         out=options.get("--out"),
         checkpoint_dir=options.get("--checkpoint-dir"),
+        max_switches=int(options.get("--max-switches", 40)),
     )
 
 
