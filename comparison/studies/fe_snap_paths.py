@@ -24,6 +24,7 @@ __all__ = [
     "STORE_DIR",
     "applies",
     "prefix_run",
+    "scene_kwargs",
     "stored_paths",
     "summary_row",
 ]
@@ -58,26 +59,31 @@ def stored_paths(directory: pathlib.Path | None = None) -> dict:
     return out
 
 
+def scene_kwargs(stored: Mapping) -> dict:
+    """The keyword arguments of ``kresling_snap_fe`` of a stored path's scene (SI): its
+    mesh, step settings and ``allow_partial``."""
+    vs = stored["vertex_size_mm"]
+    return {
+        "h": stored["h_mm"] * 1e-3,
+        "strip_width": stored["strip_width_mm"] * 1e-3,
+        "strip_along": 0.5 * stored["h_mm"] * 1e-3,
+        "vertex_size": None if vs is None else vs * 1e-3,
+        "n_steps": int(stored["n_steps"]),
+        "stroke_factor": float(stored["stroke_factor"]),
+        "allow_partial": True,
+    }
+
+
 def prefix_run(design, stored: Mapping):
     """The first states of the stored path's scene, computed now: the displacement phase
-    and :data:`PREFIX_ARC_STEPS` arc-length steps (``kresling_snap_fe`` with the stored
-    mesh and step settings, ``allow_partial``).  Returns the ``FESnapResult``."""
+    and :data:`PREFIX_ARC_STEPS` arc-length steps (``kresling_snap_fe`` with
+    :func:`scene_kwargs`).  Returns the ``FESnapResult``."""
     from dataclasses import replace
 
     from shell_fe.kresling_snap_nl import default_arc_options, kresling_snap_fe
 
-    vs = stored["vertex_size_mm"]
-    return kresling_snap_fe(
-        design,
-        h=stored["h_mm"] * 1e-3,
-        strip_width=stored["strip_width_mm"] * 1e-3,
-        strip_along=0.5 * stored["h_mm"] * 1e-3,
-        vertex_size=None if vs is None else vs * 1e-3,
-        n_steps=int(stored["n_steps"]),
-        stroke_factor=float(stored["stroke_factor"]),
-        arc=replace(default_arc_options(), max_steps=PREFIX_ARC_STEPS),
-        allow_partial=True,
-    )
+    arc = replace(default_arc_options(), max_steps=PREFIX_ARC_STEPS)
+    return kresling_snap_fe(design, arc=arc, **scene_kwargs(stored))
 
 
 def applies(stored: Mapping, u_mm, F_N) -> dict:

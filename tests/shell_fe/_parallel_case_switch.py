@@ -14,11 +14,10 @@ L, B, T, E = 1.0, 0.1, 0.01, 1e6
 EPS_CR = math.pi**2 * T**2 / (12 * L**2)
 
 
-def switch_case(factor: float = 2.5, n: int = 16) -> dict:
-    """The strip shortened ``factor`` times critically: negative pivots, the two lowest
-    scaled eigenvalues, and after the descent along the lowest mode the axial force, the
-    largest transverse displacement, the pivots and the energies."""
-    from shell_fe.branch_switching import descend_to_stable, lowest_eigenpairs
+def strip(factor: float = 2.5, n: int = 16):
+    """The hinged flat strip (L = 1, B = 0.1, t = 0.01, E = 1e6, nu = 0; n x 2 quads)
+    shortened by ``factor`` times the critical shortening, the flat state an equilibrium
+    (no imperfection): its NonlinearShell."""
     from shell_fe.material import ShellMaterial
     from shell_fe.nonlinear import NewtonOptions, NonlinearShell
     from shell_fe.spec import Fix, on_marker
@@ -39,6 +38,16 @@ def switch_case(factor: float = 2.5, n: int = 16) -> dict:
     ]
     prob = NonlinearShell.create(sm, ShellMaterial(E, 0.0, T), fixes)
     prob.solve_path(NewtonOptions(n_steps=2, require_stable=False))
+    return prob
+
+
+def switch_case(factor: float = 2.5, n: int = 16) -> dict:
+    """The strip shortened ``factor`` times critically: negative pivots, the two lowest
+    scaled eigenvalues, and after the descent along the lowest mode the axial force, the
+    largest transverse displacement, the pivots and the energies."""
+    from shell_fe.branch_switching import descend_to_stable, lowest_eigenpairs
+
+    prob = strip(factor, n)
     neg = prob.negative_pivots()
     eig = lowest_eigenpairs(prob, 2)
     res = descend_to_stable(prob, 1.0, eig.vectors[0], 0.01 * L, eigenvalue=eig.values[0])

@@ -16,28 +16,11 @@ EPS_CR = math.pi**2 * T**2 / (12 * L**2)
 
 def _strip(factor: float, n: int = 16):
     """The flat strip shortened by ``factor`` times the critical shortening (the flat state
-    is an equilibrium: no imperfection) and its NonlinearShell."""
-    from shell_fe.material import ShellMaterial
-    from shell_fe.nonlinear import NewtonOptions, NonlinearShell
-    from shell_fe.spec import Fix, on_marker
-    from shell_fe.verification import grid_mesh
+    is an equilibrium: no imperfection) and its NonlinearShell (one definition, shared
+    with the two-rank test: ``_parallel_case_switch.strip``)."""
+    from ._mpi import load_case
 
-    x = np.linspace(0.0, L, n + 1)
-    y = np.linspace(0.0, B, 3)
-    X, Y = np.meshgrid(x, y, indexing="ij")
-    sm = grid_mesh(np.stack([X, Y, 0 * X], axis=-1))
-
-    def end(x0):
-        return lambda xx: np.abs(xx[0] - x0) <= 1e-9
-
-    fixes = [
-        Fix(on_marker(end(0.0)), "u"),
-        Fix(on_marker(end(L)), "u", (1, 2)),
-        Fix(on_marker(end(L)), "u", (0,), -factor * EPS_CR * L),
-    ]
-    prob = NonlinearShell.create(sm, ShellMaterial(E, 0.0, T), fixes)
-    prob.solve_path(NewtonOptions(n_steps=2, require_stable=False))
-    return prob
+    return load_case("_parallel_case_switch").strip(factor, n)
 
 
 def _dense_spectrum(prob) -> np.ndarray:
@@ -105,34 +88,10 @@ def test_switching_on_two_ranks_matches_serial():
     serial eigenvalues (1e-8), pivot counts, and the serial stable state (force and
     amplitude to 1e-6: both converge to |R| <= 1e-9 |f_int| from partition-dependent
     round-off)."""
-    import importlib.util
-    import json
-    import os
-    import pathlib
-    import shutil
-    import subprocess
-    import sys
+    from ._mpi import load_case, run_two_ranks
 
-    case = pathlib.Path(__file__).with_name("_parallel_case_switch.py")
-    mpiexec = pathlib.Path(sys.executable).with_name("mpiexec")
-    mpiexec = str(mpiexec) if mpiexec.exists() else shutil.which("mpiexec")
-    assert mpiexec, "mpiexec not found next to the interpreter or on PATH"
-    out = subprocess.run(
-        [mpiexec, "-n", "2", sys.executable, str(case)],
-        capture_output=True,
-        text=True,
-        timeout=300,
-        cwd=case.parents[2],
-        env={**os.environ, "OMP_NUM_THREADS": "1"},
-    )
-    assert out.returncode == 0, out.stderr
-    lines = [ln for ln in out.stdout.splitlines() if ln.startswith("{")]
-    assert len(lines) == 1, out.stdout  # only rank 0 prints
-    par = json.loads(lines[0])
-    spec = importlib.util.spec_from_file_location("_parallel_case_switch", case)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    ser = mod.switch_case()
+    par = run_two_ranks("_parallel_case_switch", timeout=300)
+    ser = load_case("_parallel_case_switch").switch_case()
     assert par["negative_pivots_flat"] == ser["negative_pivots_flat"] == 1
     np.testing.assert_allclose(par["eigenvalues"], ser["eigenvalues"], rtol=1e-8)
     assert par["converged"]

@@ -142,29 +142,9 @@ def test_kresling_fe_snap_passes_the_limit_point():
 @pytest.mark.slow
 def test_roof_two_ranks_match_serial():
     """The arc-length path under mpiexec -n 2 equals the serial one (observed 2e-15)."""
-    import json
-    import os
-    import pathlib
-    import shutil
-    import subprocess
-    import sys
+    from ._mpi import run_two_ranks
 
-    case = pathlib.Path(__file__).with_name("_parallel_case_snap.py")
-    mpiexec = pathlib.Path(sys.executable).with_name("mpiexec")
-    mpiexec = str(mpiexec) if mpiexec.exists() else shutil.which("mpiexec")
-    assert mpiexec, "mpiexec not found next to the interpreter or on PATH"
-    out = subprocess.run(
-        [mpiexec, "-n", "2", sys.executable, str(case)],
-        capture_output=True,
-        text=True,
-        timeout=300,
-        cwd=case.parents[2],
-        env={**os.environ, "OMP_NUM_THREADS": "1"},
-    )
-    assert out.returncode == 0, out.stderr
-    lines = [ln for ln in out.stdout.splitlines() if ln.startswith("{")]
-    assert len(lines) == 1, out.stdout  # only rank 0 prints
-    par = json.loads(lines[0])
+    par = run_two_ranks("_parallel_case_snap", timeout=300)
     ser = _thin_roof()
     assert par["P_limit"] == pytest.approx(ser.P_limit, rel=1e-8)
     assert par["W_limit"] == pytest.approx(ser.W_limit, rel=1e-8)
@@ -259,34 +239,10 @@ def test_kresling_fe_snap_two_ranks_match_serial():
     control), so the later parallel states are other points of the same path: on the
     cubic through the serial states within 1e-4 of the force (measured: 4e-6, 2.4e-5).
     docs/shell_fe_snap.md, "MPI"."""
-    import importlib.util
-    import json
-    import os
-    import pathlib
-    import shutil
-    import subprocess
-    import sys
+    from ._mpi import load_case, run_two_ranks
 
-    case = pathlib.Path(__file__).with_name("_parallel_case_kresling_snap.py")
-    mpiexec = pathlib.Path(sys.executable).with_name("mpiexec")
-    mpiexec = str(mpiexec) if mpiexec.exists() else shutil.which("mpiexec")
-    assert mpiexec, "mpiexec not found next to the interpreter or on PATH"
-    out = subprocess.run(
-        [mpiexec, "-n", "2", sys.executable, str(case)],
-        capture_output=True,
-        text=True,
-        timeout=600,
-        cwd=case.parents[2],
-        env={**os.environ, "OMP_NUM_THREADS": "1"},
-    )
-    assert out.returncode == 0, out.stderr
-    lines = [ln for ln in out.stdout.splitlines() if ln.startswith("{")]
-    assert len(lines) == 1, out.stdout
-    par = json.loads(lines[0])
-    spec = importlib.util.spec_from_file_location("_parallel_case_kresling_snap", case)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    ser = mod.prefix()
+    par = run_two_ranks("_parallel_case_kresling_snap")
+    ser = load_case("_parallel_case_kresling_snap").prefix()
     assert par["n_dofs"] == ser["n_dofs"]
     assert len(par["u"]) == len(ser["u"]) >= 6
     n = 4  # the displacement phase (2 steps) and the first arc-length step

@@ -66,23 +66,10 @@ def _state0(u_mm, F_N) -> float | None:
 
 def _fe_payload(design, stored: dict, whole: bool) -> dict:
     from comparison.payloads import fe_snap_payload
-    from comparison.studies.fe_snap_paths import prefix_run
+    from comparison.studies.fe_snap_paths import prefix_run, scene_kwargs
     from shell_fe.kresling_snap_nl import kresling_snap_fe
 
-    if whole:
-        vs = stored["vertex_size_mm"]
-        r = kresling_snap_fe(
-            design,
-            h=stored["h_mm"] * 1e-3,
-            strip_width=stored["strip_width_mm"] * 1e-3,
-            strip_along=0.5 * stored["h_mm"] * 1e-3,
-            vertex_size=None if vs is None else vs * 1e-3,
-            n_steps=int(stored["n_steps"]),
-            stroke_factor=float(stored["stroke_factor"]),
-            allow_partial=True,
-        )
-    else:
-        r = prefix_run(design, stored)
+    r = kresling_snap_fe(design, **scene_kwargs(stored)) if whole else prefix_run(design, stored)
     return fe_snap_payload(r)
 
 
