@@ -1,4 +1,6 @@
-"""Report section 8 (FE snap): only with ``--with fe-snap``, in the full report with FE."""
+"""Report section 9 (the snap-through, FE beside bar-hinge): in every full report with the
+FE (the stored whole FE paths, or with ``--with fe-snap`` the whole paths computed);
+left out of the quick report and without the FE."""
 
 from __future__ import annotations
 
@@ -14,15 +16,15 @@ def test_snap_section_registered_and_left_out_of_quick():
         ReportConfig(quick=True, fe=False, sweep=False, arm=True, pictures=False),
         ReportConfig(quick=True, fe=True, sweep=False, arm=True, pictures=False),
         ReportConfig(quick=False, fe=False, sweep=False, arm=True, pictures=False),
-        ReportConfig(quick=False, fe=True, sweep=False, arm=True, pictures=False),
         ReportConfig(quick=True, fe=True, extended=("fe-snap",)),
         ReportConfig(quick=False, fe=False, extended=("fe-snap",)),
-        ReportConfig(quick=False, fe=True, extended=("specimen",)),
     ):
         assert snap.n_steps(cfg) == 0
         assert snap.build(SimpleNamespace(cfg=cfg)) is None
-    full = ReportConfig(quick=False, fe=True, extended=("fe-snap",))
-    assert snap.n_steps(full) == 2
+    # the full report with the FE: the bar-hinge paths and one FE run per design
+    for extended in ((), ("specimen",), ("fe-snap",)):
+        full = ReportConfig(quick=False, fe=True, extended=extended)
+        assert snap.n_steps(full) == 1 + len(snap.DESIGNS)
 
 
 def test_specimen_section_only_with_its_study():
