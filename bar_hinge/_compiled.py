@@ -252,8 +252,16 @@ def assemble(
 def load() -> None:
     """Load the compiled :func:`assemble` from the cache (or compile it) for the argument
     types of the assembly, so that the first solve does not pay for it."""
+    assemble(*_empty_structure(), 3, 1)
+
+
+def _empty_structure() -> tuple:
+    """The element arguments of :func:`assemble` and :func:`newton_iterations` for one node
+    and no element (the argument types of a real structure), for the loaders: positions,
+    bars, rest lengths, ``EA``, hinges, rest angles, ``k L``, force and block indices."""
     empty = np.zeros(0)
-    assemble(
+    none = np.zeros(0, dtype=np.int64)
+    return (
         np.zeros((1, 3)),
         np.zeros((0, 2), dtype=np.int64),
         empty,
@@ -261,10 +269,8 @@ def load() -> None:
         np.zeros((0, 4), dtype=np.int64),
         empty,
         empty,
-        np.zeros(0, dtype=np.int64),
-        np.zeros(0, dtype=np.int64),
-        3,
-        1,
+        none,
+        none,
     )
 
 
@@ -584,18 +590,9 @@ def newton_iterations(
 
 def load_newton_iterations() -> None:
     """Load (or compile) :func:`newton_iterations` for its argument types."""
-    empty = np.zeros(0)
     none = np.zeros(0, dtype=np.int64)
     newton_iterations(
-        np.zeros((1, 3)),
-        np.zeros((0, 2), dtype=np.int64),
-        empty,
-        empty,
-        np.zeros((0, 4), dtype=np.int64),
-        empty,
-        empty,
-        none,
-        none,
+        *_empty_structure(),
         0,
         0,
         none,

@@ -275,14 +275,14 @@ class _DisplacementSteps:
     reach a stable state in :data:`STEP_ITERATIONS` iterations is refused and halved, and
     at ``du_min`` the caller makes the jump (the whole descent, :func:`_switch_branch`)."""
 
-    def __init__(self, problem, lam, previous, *, u_first, u_max, du_max, du_min, track,
+    def __init__(self, problem, lam, previous, *, u_first, u_max, du_max, du_min, du,
                  verbose=False):  # fmt: skip
         self.problem = problem
         self.lam = float(lam)
         self._prev = previous
         self.u_first, self.u_max = u_first, u_max
         self.du_max, self.du_min = du_max, du_min
-        self.du = float(track.get("du", du_min))
+        self.du = float(du)
         self.verbose = verbose
 
     def previous(self):
@@ -961,7 +961,7 @@ def kresling_snap_fe(
                 save(lam_c, None, 0.0, dl_good, 0.0, iterations, cutbacks,
                      arc_steps)  # fmt: skip
             if track.get("mode") == "displacement" and ending == "complete":
-                if ck is not None and track.get("mode") == "displacement" and last is None:
+                if last is None:  # resumed in this phase: its state from the checkpoint
                     lam_c = lam_1
                     prev = None if not len(ck["dw"]) else (np.asarray(ck["dw"]), float(ck["dlam"]))
                 else:
@@ -974,7 +974,7 @@ def kresling_snap_fe(
                     u_max=u_max,
                     du_max=0.5 * stroke / n_steps,
                     du_min=switch_step * stroke / 8,
-                    track=track,
+                    du=track["du"],
                     verbose=arc.verbose,
                 )
                 while state.lam * u_first < u_max * (1 - 1e-9):
