@@ -125,7 +125,12 @@ def install(
     _pending = False
     _exit_now = exit_now
     _exit_when = exit_when
-    return signal.signal(signal.SIGTERM, _handler)
+    previous = signal.signal(signal.SIGTERM, _handler)
+    # system calls interrupted by the signal are restarted (SA_RESTART) instead of failing
+    # with EINTR inside C libraries: a SIGTERM during a MUMPS solve crashed the report
+    # (segmentation fault, 2 of 4 fresh-clone CI runs) before the handler could run
+    signal.siginterrupt(signal.SIGTERM, False)
+    return previous
 
 
 def restore(previous) -> None:
