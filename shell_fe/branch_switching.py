@@ -115,6 +115,7 @@ def lowest_eigenpairs(
     """
     import dolfinx_solver  # noqa: F401
     from dolfinx import fem
+    from petsc4py import PETSc
     from slepc4py import SLEPc
 
     if not (isinstance(n, int) and n >= 1):
@@ -173,6 +174,8 @@ def lowest_eigenpairs(
         eps.destroy()
         A.destroy()
         B.destroy()
+        del st, ksp, pc
+        PETSc.garbage_cleanup(comm)  # the factor of the shift-and-invert (see below)
     pairs.sort(key=lambda p: p[0])
     return Eigenpairs(np.array([p[0] for p in pairs]), [p[1] for p in pairs])
 
@@ -220,6 +223,27 @@ def _drop(*vecs) -> None:
     for v in vecs:
         if v is not None:
             v.destroy()
+
+
+def _factor_inertia(ksp, A) -> int:
+    """Set up the MUMPS LDL^T of ``A`` in ``ksp``; its negative pivots, -1 where the
+    factorization failed or found a null pivot.  The factor's Python handles end here, so
+    that :func:`petsc4py.PETSc.garbage_cleanup` can free it with the solver."""
+    from petsc4py import PETSc
+
+    ksp.setOperators(A)
+    pc = ksp.getPC()
+    pc.setFactorSetUpSolverType()
+    F = pc.getFactorMatrix()
+    F.setMumpsIcntl(13, 1)
+    F.setMumpsIcntl(24, 1)
+    try:
+        ksp.setUp()
+    except PETSc.Error:
+        return -1
+    if F.getMumpsInfog(1) < 0 or F.getMumpsInfog(28) > 0:
+        return -1
+    return int(F.getMumpsInfog(12))
 
 
 def descend_to_stable(
@@ -323,18 +347,8 @@ def descend_to_stable(
             shifted.axpy(mu, abs_diag)
             A.setDiagonal(shifted, addv=PETSc.InsertMode.INSERT_VALUES)
             shifted.destroy()
-            ksp.setOperators(A)
-            pc = ksp.getPC()
-            pc.setFactorSetUpSolverType()
-            F = pc.getFactorMatrix()
-            F.setMumpsIcntl(13, 1)
-            F.setMumpsIcntl(24, 1)
-            try:
-                ksp.setUp()
-                bad = F.getMumpsInfog(1) < 0 or F.getMumpsInfog(28) > 0
-            except PETSc.Error:
-                bad = True
-            neg = -1 if bad else int(F.getMumpsInfog(12))
+            neg = _factor_inertia(ksp, A)
+            bad = neg < 0
             if near:
                 converged = neg == 0
                 neg_end = neg
@@ -392,6 +406,10 @@ def descend_to_stable(
         ksp.destroy()
         dx.destroy()
         _drop(diag, abs_diag)
+        # the MUMPS factor of this solver, released by Python only: in parallel petsc4py
+        # defers its destruction to this collective call (measured on two ranks before it
+        # was made: 2-6 MB per call on 7.5k DOFs, 4.9 GB per rank over a whole 32k-DOF path)
+        PETSc.garbage_cleanup(problem.shell_mesh.mesh.comm)
     if not converged:
         w.x.array[:] = start
         w.x.scatter_forward()
