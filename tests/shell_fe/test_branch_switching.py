@@ -100,3 +100,18 @@ def test_switching_on_two_ranks_matches_serial():
     assert par["force"] == pytest.approx(ser["force"], rel=1e-6)
     assert par["amplitude"] == pytest.approx(ser["amplitude"], rel=1e-6)
     assert par["energy_end"] == pytest.approx(ser["energy_end"], rel=1e-9)
+
+
+@pytest.mark.slow
+def test_descent_frees_its_factorizations_on_two_ranks():
+    """Ten energy descents on the strip under mpiexec -n 2 leave no MUMPS factor behind:
+    petsc4py defers the destruction of parallel objects that Python releases until
+    ``PETSc.garbage_cleanup``, which the descent calls.  Measured on 3285 DOFs before that
+    call was made: 14.8 and 15.7 MB of the ranks' resident memory over the ten descents (a
+    whole two-rank snap path: 9.78 GB); with it 76 kB on each rank."""
+    from ._mpi import run_two_ranks
+
+    out = run_two_ranks("_parallel_case_descent_memory", timeout=300)
+    assert out["converged"]
+    assert out["descents"] == 10
+    assert max(out["growth_kB"]) < 2000, out
