@@ -71,6 +71,9 @@ class DescentResult:
         Largest nodal translation of the perturbation [m].
     eigenvalue : float
         The eigenvalue of the perturbation mode.
+    chord_iterations : int
+        Iterations that reused an earlier factorization (:data:`CHORD_STEPS`; not in
+        ``iterations``).
     """
 
     converged: bool
@@ -81,6 +84,7 @@ class DescentResult:
     sign: float
     amplitude: float
     eigenvalue: float
+    chord_iterations: int = 0
 
 
 def _prescribed_rows(problem, A) -> np.ndarray:
@@ -217,6 +221,13 @@ def _translation_max(problem, arr: np.ndarray) -> float:
 #: full accepted step, multiplied by ``MU_UP_INDEFINITE`` where the shifted tangent has a
 #: negative pivot and by ``MU_UP_REJECTED`` after a refused step.
 MU_DOWN, MU_UP_INDEFINITE, MU_UP_REJECTED = 10.0, 10.0, 4.0
+#: Iterations that may reuse the last factorization (chord iterations: no assembly, no
+#: factorization) after a full step from a fresh one that lowered the residual; a chord
+#: step that does not lower the energy is undone and the tangent factorized there.  0:
+#: every iteration assembles and factorizes.  Measured on the (8, 0.8, 30) continuation
+#: (graded h = 48 mm, the same checkpoint at 26.54 mm, 50 steps, the two runs side by
+#: side): 2 gave 10.81 mm of path in 168.9 s, 0 gave 7.71 mm in 217.0 s (1.8 x per mm).
+CHORD_STEPS = 2
 
 
 def _drop(*vecs) -> None:
@@ -330,32 +341,38 @@ def descend_to_stable(
     neg_end = -1
     dx = w.x.petsc_vec.duplicate()
     diag = abs_diag = None
+    chord_left = chord_its = 0
     try:
         b, rnorm, scale = residual_norms()
         while it < max_iterations:
-            it += 1
             near = rnorm <= rtol * scale
-            if near:
-                mu = 0.0  # converged in the residual: the stability check (mu = 0)
-            if diag is None:
-                # the tangent of this state, assembled once for every shift tried at it
-                A = problem.tangent()
-                diag = A.getDiagonal()
-                abs_diag = diag.copy()
-                abs_diag.abs()
-            shifted = diag.copy()
-            shifted.axpy(mu, abs_diag)
-            A.setDiagonal(shifted, addv=PETSc.InsertMode.INSERT_VALUES)
-            shifted.destroy()
-            neg = _factor_inertia(ksp, A)
-            bad = neg < 0
-            if near:
-                converged = neg == 0
-                neg_end = neg
-                break  # a stable state, or a saddle (not converged: the caller decides)
-            if bad or neg > 0:
-                mu = max(MU_UP_INDEFINITE * mu, mu_min) if mu > 0 else mu_min
-                continue
+            chord = chord_left > 0 and not near
+            if chord:
+                chord_left -= 1
+                chord_its += 1
+            else:
+                it += 1
+                if near:
+                    mu = 0.0  # converged in the residual: the stability check (mu = 0)
+                if diag is None:
+                    # the tangent of this state, assembled once for every shift tried at it
+                    A = problem.tangent()
+                    diag = A.getDiagonal()
+                    abs_diag = diag.copy()
+                    abs_diag.abs()
+                shifted = diag.copy()
+                shifted.axpy(mu, abs_diag)
+                A.setDiagonal(shifted, addv=PETSc.InsertMode.INSERT_VALUES)
+                shifted.destroy()
+                neg = _factor_inertia(ksp, A)
+                bad = neg < 0
+                if near:
+                    converged = neg == 0
+                    neg_end = neg
+                    break  # a stable state, or a saddle (not converged: the caller decides)
+                if bad or neg > 0:
+                    mu = max(MU_UP_INDEFINITE * mu, mu_min) if mu > 0 else mu_min
+                    continue
             b.scale(-1.0)
             ksp.solve(b, dx)
             b.scale(-1.0)
@@ -380,23 +397,31 @@ def descend_to_stable(
             )
             if verbose and problem.shell_mesh.mesh.comm.rank == 0:
                 print(
-                    f"  descent it {it}: mu {mu:.2e} alpha {alpha:g} E {e_new:.9e} "
+                    f"  descent it {it}{' (chord)' if chord else ''}: mu {mu:.2e} alpha "
+                    f"{alpha:g} E {e_new:.9e} "
                     f"({'ok' if ok else 'no'}) |R| {r_new:.3e} / {scale:.3e} |dx| {dnorm:.3e} "
                     f"|w| {wnorm:.3e}",
                     flush=True,
                 )
             if ok:
+                improved = r_new < rnorm
                 b.destroy()
                 b, rnorm, e_cur = b_new, r_new, e_new
                 _drop(diag, abs_diag)
                 diag = abs_diag = None  # a new state: its tangent is assembled next
-                if alpha == 1.0:
+                if alpha == 1.0 and not chord:
                     mu = 0.0 if mu / MU_DOWN < mu_min else mu / MU_DOWN
+                    chord_left = CHORD_STEPS if improved else 0
+                elif alpha < 1.0 or not improved:
+                    chord_left = 0
             else:
                 b_new.destroy()
                 w.x.array[:] = saved
                 w.x.scatter_forward()
-                mu = max(MU_UP_REJECTED * mu, mu_min)
+                if chord:
+                    chord_left = 0  # the next iteration factorizes the tangent here
+                else:
+                    mu = max(MU_UP_REJECTED * mu, mu_min)
             if mu > 1e12:
                 break
         b.destroy()
@@ -423,4 +448,5 @@ def descend_to_stable(
         sign=sign,
         amplitude=amplitude,
         eigenvalue=eigenvalue,
+        chord_iterations=chord_its,
     )

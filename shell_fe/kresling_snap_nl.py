@@ -319,6 +319,14 @@ class _DisplacementSteps:
             max_iterations=STEP_ITERATIONS,
             verbose=self.verbose,
         )
+        if self.verbose and prob.shell_mesh.mesh.comm.rank == 0:
+            print(
+                f"displacement step {self.du * 1e3:.4g} mm to u = "
+                f"{lam_to * self.u_first * 1e3:.4f} mm: "
+                f"{'stable state' if res.converged else 'refused'} after {res.iterations} "
+                f"iterations ({res.chord_iterations} with an earlier factorization)",
+                flush=True,
+            )
         if res.converged:
             self._prev = (w.x.array - saved, lam_to - self.lam)
             self.lam = lam_to
@@ -346,7 +354,7 @@ class _DisplacementSteps:
 
 
 #: Version of the checkpoint layout (part of the fingerprint).
-CHECKPOINT_VERSION = 3
+CHECKPOINT_VERSION = 4
 
 
 def _fingerprint(problem, **settings) -> str:
@@ -357,10 +365,12 @@ def _fingerprint(problem, **settings) -> str:
             "checkpoint: a checkpointed FE snap runs serially only (the state vector is "
             f"per rank and partition); got {comm.size} ranks"
         )
+    from . import branch_switching
+
     msh = problem.shell_mesh.mesh
     h = hashlib.sha256()
     h.update(repr(sorted((k, repr(v)) for k, v in settings.items())).encode())
-    h.update(repr((CHECKPOINT_VERSION, problem.n_dofs)).encode())
+    h.update(repr((CHECKPOINT_VERSION, branch_switching.CHORD_STEPS, problem.n_dofs)).encode())
     h.update(np.ascontiguousarray(msh.geometry.x).tobytes())
     h.update(np.ascontiguousarray(msh.geometry.dofmaps[0]).tobytes())
     return h.hexdigest()

@@ -82,6 +82,35 @@ def test_descent_reaches_the_buckled_stable_state():
     prob.destroy()
 
 
+def test_chord_steps_reach_the_same_stable_state(monkeypatch):
+    """The descent with chord iterations (the last factorization reused after a full step,
+    ``CHORD_STEPS``) and without reaches the same buckled state: force and amplitude to
+    1e-6, energy to 1e-9, both stable; with them it reuses factorizations and needs fewer
+    of its own (measured: 9 factorizations; 8 and 10 chord iterations; the forces 4e-9
+    apart)."""
+    from shell_fe import branch_switching
+    from shell_fe.branch_switching import descend_to_stable, lowest_eigenpairs
+
+    out = {}
+    for chord in (0, 2):
+        monkeypatch.setattr(branch_switching, "CHORD_STEPS", chord)
+        prob = _strip(2.5)
+        eig = lowest_eigenpairs(prob, 2)
+        res = descend_to_stable(prob, 1.0, eig.vectors[0], 0.01 * L, eigenvalue=eig.values[0])
+        assert res.converged
+        assert prob.negative_pivots() == 0
+        a = np.max(np.abs(prob.w.sub(0).collapse().x.array.reshape(-1, 3)[:, 2]))
+        out[chord] = (res, -float(prob.reactions()[-1]), a)
+        prob.destroy()
+    (plain, f0, a0), (chord, f2, a2) = out[0], out[2]
+    assert plain.chord_iterations == 0
+    assert chord.chord_iterations > 0
+    assert chord.iterations < plain.iterations
+    assert f2 == pytest.approx(f0, rel=1e-6)
+    assert a2 == pytest.approx(a0, rel=1e-6)
+    assert chord.energy_end == pytest.approx(plain.energy_end, rel=1e-9)
+
+
 @pytest.mark.slow
 def test_switching_on_two_ranks_matches_serial():
     """The eigenpairs (SLEPc, MUMPS) and the energy descent under mpiexec -n 2 give the

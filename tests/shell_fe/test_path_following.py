@@ -206,7 +206,8 @@ def test_kresling_fe_snap_whole_path_with_branch_switching():
     12.93 mm (the displacement-control mesh study: 4.7815 N), one switch at 23.71 mm
     (3.773 -> 1.744 N), then displacement steps; F_min 0.1047 N (0.1046 N with the
     arc-length continuation; this coarse ungraded mesh is not bistable, the graded
-    meshes are: docs/shell_fe_snap.md), 46 states, 415 iterations, about 30 s."""
+    meshes are: docs/shell_fe_snap.md), 46 states, 364 iterations (415 before the
+    descent's chord steps, the same F_min to 4e-11 N), about 20-30 s."""
     from bar_hinge.design import KreslingDesign
 
     d = KreslingDesign.from_mm(8, 30.0, 30.0, 0.8)
