@@ -140,6 +140,7 @@ def lowest_eigenpairs(
     A.zeroRowsColumns(rows, diag=1e6)  # mu = 1e6 on the prescribed rows: far from 0
     comm = A.getComm()
     eps = SLEPc.EPS().create(comm)
+    st = ksp = pc = None  # the handles of the shift-and-invert factor, released below
     try:
         eps.setOperators(A, B)
         eps.setProblemType(SLEPc.EPS.ProblemType.GHEP)
@@ -365,12 +366,11 @@ def descend_to_stable(
                 A.setDiagonal(shifted, addv=PETSc.InsertMode.INSERT_VALUES)
                 shifted.destroy()
                 neg = _factor_inertia(ksp, A)
-                bad = neg < 0
                 if near:
                     converged = neg == 0
                     neg_end = neg
                     break  # a stable state, or a saddle (not converged: the caller decides)
-                if bad or neg > 0:
+                if neg != 0:  # indefinite, or the factorization failed
                     mu = max(MU_UP_INDEFINITE * mu, mu_min) if mu > 0 else mu_min
                     continue
             b.scale(-1.0)
@@ -409,10 +409,10 @@ def descend_to_stable(
                 b, rnorm, e_cur = b_new, r_new, e_new
                 _drop(diag, abs_diag)
                 diag = abs_diag = None  # a new state: its tangent is assembled next
-                if alpha == 1.0 and not chord:
+                if not chord and alpha == 1.0:
                     mu = 0.0 if mu / MU_DOWN < mu_min else mu / MU_DOWN
                     chord_left = CHORD_STEPS if improved else 0
-                elif alpha < 1.0 or not improved:
+                elif chord and (alpha < 1.0 or not improved):
                     chord_left = 0
             else:
                 b_new.destroy()
@@ -433,7 +433,8 @@ def descend_to_stable(
         _drop(diag, abs_diag)
         # the MUMPS factor of this solver, released by Python only: in parallel petsc4py
         # defers its destruction to this collective call (measured on two ranks before it
-        # was made: 2-6 MB per call on 7.5k DOFs, 4.9 GB per rank over a whole 32k-DOF path)
+        # was made: 2-6 MB per call on 7.5k DOFs; 9.78 GB summed over the ranks at the
+        # peak of a whole 32k-DOF path)
         PETSc.garbage_cleanup(problem.shell_mesh.mesh.comm)
     if not converged:
         w.x.array[:] = start

@@ -288,7 +288,11 @@ class _LDLT:
             raise _Failure("linear solve failed")
 
     def destroy(self) -> None:
+        from petsc4py import PETSc
+
+        comm = self.ksp.getComm()
         self.ksp.destroy()
+        PETSc.garbage_cleanup(comm)  # its factor, deferred in parallel (branch_switching)
 
 
 def _constraint_weights(problem, rotation_scale: float):
