@@ -6,7 +6,7 @@ Run (serial; ``OMP_NUM_THREADS=1``):
   (Sze et al. 2004, section 3.6) on ``n x n`` full-panel meshes (default 8 16 24), both
   thicknesses: the first limit point against the published one, one Markdown row each.
 * ``PYTHONPATH=. python benchmarks/bench_shell_snap.py snap [graded] [h_mm] [N lam L0 ...]
-  [--out DIR] [--checkpoint-dir DIR] [--stroke-factor F] [--max-switches M]``
+  [--out DIR] [--checkpoint-dir DIR] [--stroke-factor F] [--max-switches M] [--progress]``
   (``graded``: the meshes graded to ``DEFAULT_VERTEX_SIZE`` at the ring vertices; ``M``
   the largest number of branch switches, default 40) - the FE snap path of the designs
   (default (8, 0.8, 30), R = 30 mm) at mesh size ``h_mm`` (default 24; strip_along = h / 2,
@@ -18,8 +18,10 @@ Run (serial; ``OMP_NUM_THREADS=1``):
   (``ru_maxrss``) as a ratio to 8 GB.  ``--out DIR``: the path as one JSON file per
   design (the stored paths of the report, ``benchmarks/results/kresling_snap``,
   :mod:`comparison.studies.fe_snap_paths`); ``--checkpoint-dir DIR``: a checkpoint per
-  design there (an interrupted run resumes); under ``mpiexec -n 2`` (no checkpoint) the
-  same, rank 0 printing, the memory summed over the ranks.
+  design there (an interrupted run resumes, also under ``mpiexec``, with any number of
+  ranks); under ``mpiexec -n 2`` the same, rank 0 printing, the memory summed over the
+  ranks.  ``--progress``: one line per converged state, branch switch and displacement
+  step while the path runs (the arc length's ``verbose``).
 """
 
 from __future__ import annotations
@@ -76,6 +78,7 @@ def snap(
     out=None,
     checkpoint_dir=None,
     max_switches: int = 40,
+    progress: bool = False,
 ) -> None:
     from dataclasses import replace
 
@@ -96,7 +99,7 @@ def snap(
             n_steps=N_STEPS,
             vertex_size=vertex_size,
             stroke_factor=stroke_factor,
-            arc=replace(default_arc_options(), max_steps=max_steps),
+            arc=replace(default_arc_options(), max_steps=max_steps, verbose=progress),
             allow_partial=True,
             checkpoint=None if checkpoint_dir is None else f"{checkpoint_dir}/{name}.npz",
             max_switches=max_switches,
@@ -190,7 +193,8 @@ def main() -> None:
         roof([int(a) for a in argv[1:]] or [8, 16, 24])
         return
     graded = "graded" in argv
-    argv = [a for a in argv if a != "graded"]
+    progress = "--progress" in argv
+    argv = [a for a in argv if a not in ("graded", "--progress")]
     options = {}
     for flag in ("--out", "--checkpoint-dir", "--stroke-factor", "--max-switches"):
         if flag in argv:
@@ -214,6 +218,7 @@ def main() -> None:
         out=options.get("--out"),
         checkpoint_dir=options.get("--checkpoint-dir"),
         max_switches=int(options.get("--max-switches", 40)),
+        progress=progress,
     )
 
 

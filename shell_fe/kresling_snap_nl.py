@@ -29,19 +29,17 @@ next to a singular tangent): there the module moves, at the fixed shortening (or
 :mod:`shell_fe.branch_switching` finds from the state perturbed along the lowest
 eigenvector of the tangent, and the arc length goes on from it (``docs/shell_fe_snap.md``,
 "Branch switching").  With ``checkpoint`` the path state is written after every converged
-arc-length state and a later call resumes from it (serial only).
+state and a later call resumes from it, on any number of ranks
+(:mod:`shell_fe.snap_checkpoint`).
 
 Contact between facets is not modelled (``docs/shell_fe_snap.md``).
 """
 
 from __future__ import annotations
 
-import hashlib
 import json
-import os
 import time
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
@@ -353,55 +351,16 @@ class _DisplacementSteps:
         }
 
 
-#: Version of the checkpoint layout (part of the fingerprint).
-CHECKPOINT_VERSION = 4
-
-
-def _fingerprint(problem, **settings) -> str:
-    """SHA-256 of the settings of a snap and of its mesh (geometry, cells, dof count)."""
-    comm = problem.shell_mesh.mesh.comm
-    if comm.size > 1:
+def _check_resumed_force(force: float, stored, path) -> None:
+    """The force of the resumed state must be the checkpoint's last one (a state that was
+    put back wrongly is caught here, not as a path that goes on from elsewhere)."""
+    stored = np.asarray(stored, dtype=float)
+    scale = max(float(np.max(np.abs(stored), initial=0.0)), 1e-12)
+    if not abs(force - float(stored[-1])) <= 1e-9 * scale:
         raise ValueError(
-            "checkpoint: a checkpointed FE snap runs serially only (the state vector is "
-            f"per rank and partition); got {comm.size} ranks"
+            f"checkpoint {path}: the resumed state has the force {force:.12g} N, the file "
+            f"{float(stored[-1]):.12g} N; it does not describe this scene"
         )
-    from . import branch_switching
-
-    msh = problem.shell_mesh.mesh
-    h = hashlib.sha256()
-    h.update(repr(sorted((k, repr(v)) for k, v in settings.items())).encode())
-    h.update(repr((CHECKPOINT_VERSION, branch_switching.CHORD_STEPS, problem.n_dofs)).encode())
-    h.update(np.ascontiguousarray(msh.geometry.x).tobytes())
-    h.update(np.ascontiguousarray(msh.geometry.dofmaps[0]).tobytes())
-    return h.hexdigest()
-
-
-def _read_checkpoint(path, fingerprint: str):
-    """The checkpoint at ``path`` (a dict of arrays), None if there is none; ValueError if
-    it was written for another mesh, design or options."""
-    path = Path(path)
-    if not path.exists():
-        return None
-    try:
-        with np.load(path, allow_pickle=False) as data:
-            ck = {k: data[k] for k in data.files}
-    except (OSError, ValueError) as exc:
-        raise ValueError(f"checkpoint {path}: cannot be read ({exc})") from None
-    if str(ck.get("fingerprint")) != fingerprint:
-        raise ValueError(
-            f"checkpoint {path} was written for another mesh, design or options (its "
-            "fingerprint differs); remove it or give another --checkpoint path"
-        )
-    return ck
-
-
-def _write_checkpoint(path, **arrays) -> None:
-    """Write the checkpoint atomically (a temporary file in the same folder, renamed)."""
-    path = Path(path)
-    tmp = path.with_name(path.name + ".tmp")
-    with open(tmp, "wb") as f:
-        np.savez(f, **arrays)
-    os.replace(tmp, path)
 
 
 def snap_scene(
@@ -612,12 +571,15 @@ def kresling_snap_fe(
         along the lowest eigenvector (largest nodal translation ``switch_amplitude`` [m]);
         at most ``max_switches`` times.  The records are ``FESnapResult.switches``.
     checkpoint : path, optional
-        A ``.npz`` file (serial runs only): written atomically at the start of the
-        arc-length phase, after every converged arc-length state and after every branch
-        switch (the state vector, load factor, last increment, next arc length, residual
-        scale, the path so far with its energies and switches, and a fingerprint of the
-        mesh, design and options).  If it exists when the call starts, the path resumes
-        from it (a checkpoint of another mesh, design or options: ``ValueError``); the
+        A ``.npz`` file: written atomically by rank 0 at the start of the arc-length
+        phase, after every converged arc-length state and displacement step and after
+        every branch switch (the state vector and last increment as tables over the input
+        cells, :mod:`shell_fe.snap_checkpoint`, so that a file written on any number of
+        ranks resumes on any other; load factor, next arc length, residual scale, the path
+        so far with its energies and switches, and a fingerprint of the mesh, design and
+        options).  If it exists when the call starts, the path resumes from it (a
+        checkpoint of another mesh, design or options, or whose state does not give its
+        last force back to 1e-9: ``ValueError``); the
         limits ``arc.max_steps`` and ``max_switches`` are no part of the fingerprint, so a
         run stopped by one goes on with a larger one.  An interruption in the first
         (displacement-control) phase restarts that phase; a resumed ``vtk_path`` holds
@@ -737,8 +699,22 @@ def kresling_snap_fe(
         ending = "complete"
         ck = None
         if checkpoint is not None:
-            fingerprint = _fingerprint(
-                problem,
+            from . import snap_checkpoint
+
+            table = snap_checkpoint.CellTable(problem.w.function_space)
+
+            def resumed_increment() -> np.ndarray | None:
+                if not len(ck["dw"]):
+                    return None
+                dw = np.zeros_like(problem.w.x.array)
+                table.scatter(ck["dw"], dw)
+                return dw
+
+            fingerprint = snap_checkpoint.fingerprint(
+                sm.mesh.comm,
+                None if km is None else km.points,
+                None if km is None else km.triangles,
+                problem.n_dofs,
                 design=design,
                 method=method,
                 stroke_factor=stroke_factor,
@@ -753,10 +729,11 @@ def kresling_snap_fe(
                 switch_step=switch_step,
                 continuation=continuation,
             )
-            ck = _read_checkpoint(checkpoint, fingerprint)
+            ck = snap_checkpoint.read(sm.mesh.comm, checkpoint, fingerprint)
         if ck is not None:
-            problem.w.x.array[:] = ck["w"]
+            table.scatter(ck["w"], problem.w.x.array)
             problem.w.x.scatter_forward()
+            _check_resumed_force(force_of(problem), ck["F"], checkpoint)
             energies.extend(list(ck["energies"]))
             switches.extend(json.loads(str(ck["switches"])))
             iterations, cutbacks = int(ck["iterations"]), int(ck["cutbacks"])
@@ -803,8 +780,7 @@ def kresling_snap_fe(
                 arc_steps = 0
                 dl_good = arc.arc_length
             else:
-                dw = np.asarray(ck["dw"])
-                start = (lam_1, dw if len(dw) else None, float(ck["dlam"]))
+                start = (lam_1, resumed_increment(), float(ck["dlam"]))
                 resume = (
                     None if not np.isfinite(ck["dl"]) else (float(ck["dl"]), float(ck["r_ref"]))
                 )
@@ -816,12 +792,15 @@ def kresling_snap_fe(
             def save(lam, dw, dlam, dl, r_ref, it_sum, cb_sum, steps) -> None:
                 if checkpoint is None:
                     return
-                _write_checkpoint(
+                w_table = table.gather(problem.w.x.array)
+                dw_table = None if dw is None else table.gather(dw)
+                snap_checkpoint.write(
+                    sm.mesh.comm,
                     checkpoint,
                     fingerprint=fingerprint,
-                    w=problem.w.x.array,
+                    w=w_table,
                     lam=lam,
-                    dw=np.zeros(0) if dw is None else dw,
+                    dw=np.zeros(0) if dw_table is None else dw_table,
                     dlam=dlam,
                     dl=dl,
                     r_ref=r_ref,
@@ -973,7 +952,8 @@ def kresling_snap_fe(
             if track.get("mode") == "displacement" and ending == "complete":
                 if last is None:  # resumed in this phase: its state from the checkpoint
                     lam_c = lam_1
-                    prev = None if not len(ck["dw"]) else (np.asarray(ck["dw"]), float(ck["dlam"]))
+                    dw = resumed_increment()
+                    prev = None if dw is None else (dw, float(ck["dlam"]))
                 else:
                     prev = None
                 state = _DisplacementSteps(

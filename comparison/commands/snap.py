@@ -7,8 +7,9 @@ Under ``mpiexec -n 2 kresling snap --model shell-fe ...`` rank 0 prints.  An FE 
 ends before the stroke (it turns back, or the arc length fails: every design so far) is
 printed as far as it was followed (``"complete": false``, ``"ending"``) with one line on
 stderr and exit status 3.  With
-``--checkpoint path.npz`` (serial) an interrupted FE snap resumes from its last converged
-arc-length state (``docs/shell_fe_snap.md``, "Resume").
+``--checkpoint path.npz`` an interrupted FE snap resumes from its last converged state,
+serially or under ``mpiexec`` with any number of ranks (``docs/shell_fe_snap.md``,
+"Resume").
 """
 
 from __future__ import annotations
@@ -83,8 +84,8 @@ def add_args(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--checkpoint",
         default=None,
-        help="shell-fe (serial): write the path state to this .npz after every converged "
-        "arc-length step and, if it exists and was written for the same mesh, design and "
+        help="shell-fe: write the path state to this .npz after every converged "
+        "state and, if it exists and was written for the same mesh, design and "
         "options, resume from it",
     )
     p.add_argument("--json", action="store_true", help="print JSON")
@@ -167,11 +168,6 @@ def _run_fe(args: argparse.Namespace) -> int:
     require_fe()
     from mpi4py import MPI
 
-    if args.checkpoint is not None and MPI.COMM_WORLD.size > 1:
-        raise ValueError(
-            "--checkpoint runs serially only (the state vector is per rank and partition); "
-            f"got {MPI.COMM_WORLD.size} ranks"
-        )
     from shell_fe.kresling_scene import DEFAULT_VERTEX_SIZE
     from shell_fe.kresling_snap_nl import kresling_snap_fe
 

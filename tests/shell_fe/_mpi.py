@@ -22,15 +22,16 @@ def load_case(name: str):
     return module
 
 
-def run_two_ranks(name: str, timeout: float = 600) -> dict:
-    """Run ``tests/shell_fe/<name>.py`` under ``mpiexec -n 2`` and return the one JSON line
-    that its rank 0 prints (asserting that the run succeeded and only rank 0 printed)."""
+def run_two_ranks(name: str, timeout: float = 600, args: tuple[str, ...] = ()) -> dict:
+    """Run ``tests/shell_fe/<name>.py`` (with the command-line ``args``) under
+    ``mpiexec -n 2`` and return the one JSON line that its rank 0 prints (asserting that
+    the run succeeded and only rank 0 printed)."""
     case = HERE / f"{name}.py"
     mpiexec = pathlib.Path(sys.executable).with_name("mpiexec")
     mpiexec = str(mpiexec) if mpiexec.exists() else shutil.which("mpiexec")
     assert mpiexec, "mpiexec not found next to the interpreter or on PATH"
     out = subprocess.run(
-        [mpiexec, "-n", "2", sys.executable, str(case)],
+        [mpiexec, "-n", "2", sys.executable, str(case), *args],
         capture_output=True,
         text=True,
         timeout=timeout,

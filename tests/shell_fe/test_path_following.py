@@ -178,7 +178,12 @@ def test_kresling_fe_snap_resumes_from_checkpoint(tmp_path):
     assert ref.complete
     assert len(ref.switches) == 1
     assert "displacement steps" in ref.method
-    for limit, ck in ((1, tmp_path / "arc.npz"), (15, tmp_path / "disp.npz")):
+    # the second limit: the arc-length steps to the switch and two displacement steps
+    # after it (derived from the path, whose step count round-off may change: 15 and 16
+    # arc-length steps were seen on two machines)
+    at_switch = int(np.argmin(np.abs(ref.u - 1e-3 * ref.switches[0]["u_mm"])))
+    arc_steps = at_switch - 2  # the displacement phase: states 0-2 (2 steps)
+    for limit, ck in ((1, tmp_path / "arc.npz"), (arc_steps + 2, tmp_path / "disp.npz")):
         part = kresling_snap_fe(d, arc=replace(arc, max_steps=limit), checkpoint=ck, **kw)
         assert ck.exists()
         assert not part.complete
