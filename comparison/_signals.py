@@ -6,17 +6,35 @@ there the handler just records the signal, and the next :func:`checkpoint` (the 
 calls it between items and before it commits its output) raises.
 
 Once PETSc is loaded, the ``kresling`` executable does not unwind at all: unwinding runs
-the destructors of solver objects that the signal may have left half-built (a
-segmentation fault with nothing printed was seen once, in CI).  There :func:`install`
-takes an ``exit_now`` function; the handler runs the clean-up functions registered with
-:func:`on_terminate` (the temporary directory of an unfinished report, newest first) and
-calls it, and ``exit_now`` prints its line and ends the process with ``os._exit``.
-Inside a :func:`deferred` block (the commit of an output directory) the signal is only
-recorded and acted on when the block ends, so an output is never left half-replaced.
+the destructors of solver objects that the signal may have left half-built.  There
+:func:`install` takes an ``exit_now`` function; the handler runs the clean-up functions
+registered with :func:`on_terminate` (the temporary directory of an unfinished report,
+newest first) and calls it, and ``exit_now`` prints its line and ends the process with
+``os._exit``.  "Loaded" counts from the first import of the FE stack (mpi4py, petsc4py,
+dolfinx), not only once ``petsc4py.PETSc`` is in ``sys.modules``.  Inside a
+:func:`deferred` block (the commit of an output directory) the signal is only recorded and
+acted on when the block ends, so an output is never left half-replaced.
+
+With ``watcher=True`` (the executable), the signal is not delivered to any thread once the
+FE stack is there.  METIS, which MUMPS calls for its ordering, installs its own SIGTERM
+handler while it runs (GKlib's ``gk_sigtrap``; its ``SIGERR`` is ``SIGTERM``) and leaves
+the ordering with ``longjmp`` when the signal arrives: MUMPS goes on with a broken ordering
+and aborts (``Internal error 3 in DMUMPS_ANA_DRIVER``, ``MPI_Abort`` with -99, exit
+status 157) or crashes (segmentation fault), the Python handler never runs and the
+temporary directory stays (11 of 80 reports sent SIGTERM 0.3 - 2 s after PETSc loaded).
+So the first time the import system looks for a module of the FE stack (the import hook
+that :func:`install` adds), the main thread blocks SIGTERM; the threads started afterwards
+(MPI's, BLAS's) inherit the mask, and a daemon thread takes the signal with
+``signal.sigwait`` and hands it to the handler in the main thread
+(``_thread.interrupt_main``), then interrupts a blocking call of the main thread (a read
+from a worker, a sleep) with a signal that no library traps (``SIGURG``, ignored by
+default, with a Python handler that does nothing).  The processes started from then on
+inherit the blocked SIGTERM.
 """
 
 from __future__ import annotations
 
+import _thread
 import contextlib
 import os
 import signal
@@ -31,20 +49,33 @@ __all__ = [
     "install",
     "no_petsc_signal_handlers",
     "on_terminate",
+    "petsc_loaded",
     "restore",
 ]
+
+#: The top-level packages of the FE stack: importing one loads MPI, PETSc or METIS.
+FE_STACK = frozenset({"dolfinx", "dolfinx_solver", "mpi4py", "petsc4py", "slepc4py"})
+
+#: Interrupts a blocking call of the main thread once the watcher has handed SIGTERM on.
+_WAKE = signal.SIGURG
 
 _pending = False
 _deferring = 0
 _exit_now: Callable[[], None] | None = None
 _cleanups: list[Callable[[], None]] = []
+_stack_seen = False  # the import hook saw the first import of the FE stack
+_watcher_wanted = False  # install(watcher=True)
+_watching = False  # SIGTERM blocked in the main thread, taken by the watcher thread
+_watcher: threading.Thread | None = None
+_previous_wake = None
 
 
-def _petsc_loaded() -> bool:
-    return "petsc4py.PETSc" in sys.modules
+def petsc_loaded() -> bool:
+    """Whether the FE stack is loaded or being imported (PETSc, MPI, METIS may be mapped)."""
+    return _stack_seen or any(name in sys.modules for name in FE_STACK)
 
 
-_exit_when: Callable[[], bool] = _petsc_loaded
+_exit_when: Callable[[], bool] = petsc_loaded
 
 
 class Terminated(BaseException):
@@ -81,6 +112,60 @@ def _handler(signum, frame) -> None:
         _act(frame)
 
 
+def _ignore(signum, frame) -> None:
+    """The handler of the wake-up signal: its arrival interrupts a blocking call, no more."""
+
+
+def _watch() -> None:
+    """The watcher thread: SIGTERM, blocked everywhere, to the main thread's handler."""
+    while True:
+        signal.sigwait({signal.SIGTERM})
+        if not _watching:  # restored meanwhile: the main thread takes it again
+            os.kill(os.getpid(), signal.SIGTERM)
+            continue
+        _thread.interrupt_main(signal.SIGTERM)
+        with contextlib.suppress(OSError, ValueError):
+            signal.pthread_kill(threading.main_thread().ident, _WAKE)
+
+
+def _start_watching() -> None:
+    global _watching, _watcher, _previous_wake
+    if _watching or threading.current_thread() is not threading.main_thread():
+        return  # the stack imported outside the main thread: the signal stays as it was
+    _previous_wake = signal.signal(_WAKE, _ignore)  # no SA_RESTART: reads end with EINTR
+    signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGTERM})
+    _watching = True
+    if _watcher is None:
+        _watcher = threading.Thread(target=_watch, name="kresling-sigterm", daemon=True)
+        _watcher.start()
+
+
+def _stop_watching() -> None:
+    global _watching
+    if not _watching:
+        return
+    _watching = False
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGTERM})
+    if _previous_wake is not None:
+        signal.signal(_WAKE, _previous_wake)
+
+
+class _StackImportHook:
+    """A meta path finder that finds nothing: it notes the first import of the FE stack."""
+
+    @staticmethod
+    def find_spec(name, path=None, target=None):
+        global _stack_seen
+        if not _stack_seen and name.partition(".")[0] in FE_STACK:
+            _stack_seen = True
+            if _watcher_wanted:
+                _start_watching()
+        return None
+
+
+_hook = _StackImportHook()
+
+
 def checkpoint() -> None:
     """Raise :class:`Terminated` if SIGTERM arrived and was not raised yet."""
     if _pending:
@@ -111,36 +196,50 @@ def on_terminate(cleanup: Callable[[], None]) -> Iterator[None]:
 
 
 def install(
-    exit_now: Callable[[], None] | None = None, exit_when: Callable[[], bool] = _petsc_loaded
+    exit_now: Callable[[], None] | None = None,
+    exit_when: Callable[[], bool] = petsc_loaded,
+    *,
+    watcher: bool = False,
 ):
     """Install the handler (main thread only); returns the previous one, or None.
 
     ``exit_now`` (the executable's, never an in-process caller's): called instead of
-    raising while ``exit_when()`` holds (default: once PETSc is loaded), after the
-    :func:`on_terminate` clean-ups; it must not return (``os._exit``).
+    raising while ``exit_when()`` holds (default: once the FE stack is loaded or being
+    imported, :func:`petsc_loaded`), after the :func:`on_terminate` clean-ups; it must not
+    return (``os._exit``).
+
+    ``watcher`` (the executable's): from the first import of the FE stack on (at once if
+    it is imported already), SIGTERM is blocked in the main thread and taken by a watcher
+    thread, which hands it to the handler in the main thread (see the module docstring).
+    The handler then runs a few bytecodes later, not inside the call that sent the signal.
     """
-    global _pending, _exit_now, _exit_when
+    global _pending, _exit_now, _exit_when, _watcher_wanted
     if threading.current_thread() is not threading.main_thread():
         return None
     _pending = False
     _exit_now = exit_now
     _exit_when = exit_when
     previous = signal.signal(signal.SIGTERM, _handler)
-    # system calls interrupted by the signal are restarted (SA_RESTART) instead of failing
-    # with EINTR inside C libraries: a SIGTERM during a MUMPS solve crashed the report
-    # (segmentation fault, 2 of 4 fresh-clone CI runs) before the handler could run
-    signal.siginterrupt(signal.SIGTERM, False)
+    _watcher_wanted = watcher
+    if _hook not in sys.meta_path:
+        sys.meta_path.insert(0, _hook)
+    if watcher and petsc_loaded():
+        _start_watching()
     return previous
 
 
 def restore(previous) -> None:
     """Put back the handler that :func:`install` replaced."""
-    global _pending, _exit_now, _exit_when
+    global _pending, _exit_now, _exit_when, _watcher_wanted
     if previous is not None:
         signal.signal(signal.SIGTERM, previous)
+    _watcher_wanted = False
+    _stop_watching()
+    with contextlib.suppress(ValueError):
+        sys.meta_path.remove(_hook)
     _pending = False
     _exit_now = None
-    _exit_when = _petsc_loaded
+    _exit_when = petsc_loaded
 
 
 def no_petsc_signal_handlers() -> None:

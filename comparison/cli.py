@@ -168,7 +168,8 @@ def main(
     from . import _signals
 
     _signals.no_petsc_signal_handlers()  # SIGTERM must reach the handler below, also with FE
-    previous = _signals.install(_terminate_now if _AS_EXECUTABLE else None)
+    # the executable takes SIGTERM in a thread once the FE stack is imported (METIS traps it)
+    previous = _signals.install(_terminate_now if _AS_EXECUTABLE else None, watcher=_AS_EXECUTABLE)
     try:
         argv = list(argv) if argv is not None else sys.argv[1:]
         args = build_parser(only=_subcommand(argv)).parse_args(argv)
@@ -232,18 +233,21 @@ def _terminate_now() -> None:
 def console() -> None:
     """The ``kresling`` executable: :func:`main`, then exit with its status.
 
-    A SIGTERM that arrives once PETSc is loaded ends the process from the handler
-    (:func:`_terminate_now`), without unwinding.  After an interrupt (Ctrl-C) of a run
-    that loaded PETSc, the process ends with ``os._exit`` once the output is flushed: the
-    clean-up code has run during the unwinding, and the finalizers of solver objects left
-    half-built by the interruption must not run at interpreter shutdown, where they can
-    crash after PETSc has been finalized.  Other runs exit normally (their pools and
-    semaphores are released).
+    A SIGTERM that arrives once PETSc is loaded (from the first import of the FE stack) ends
+    the process from the handler (:func:`_terminate_now`), without unwinding; from then on it
+    is taken by a watcher thread, never delivered into the solvers (see
+    :mod:`comparison._signals`).  After an interrupt (Ctrl-C) of a run that loaded PETSc,
+    the process ends with ``os._exit`` once the output is flushed: the clean-up code has run
+    during the unwinding, and the finalizers of solver objects left half-built by the
+    interruption must not run at interpreter shutdown, where they can crash after PETSc has
+    been finalized.  Other runs exit normally (their pools and semaphores are released).
     """
     global _AS_EXECUTABLE
     _AS_EXECUTABLE = True
     status = main()
-    if status in (EXIT_INTERRUPTED, EXIT_TERMINATED) and "petsc4py.PETSc" in sys.modules:
+    from . import _signals
+
+    if status in (EXIT_INTERRUPTED, EXIT_TERMINATED) and _signals.petsc_loaded():
         _flush_and_exit(status)
     sys.exit(status)
 

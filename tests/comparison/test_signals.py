@@ -4,6 +4,10 @@ from __future__ import annotations
 
 import os
 import signal
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
 
 import pytest
 
@@ -86,3 +90,137 @@ def test_sigterm_in_an_atomic_directory_removes_it_and_keeps_the_old_one(handler
         new_report()
     assert sorted(p.name for p in tmp_path.iterdir()) == ["rep"]
     assert (out / "index.html").read_text() == "old report"
+
+
+# ------------------------------------------- the executable's watcher thread (subprocesses)
+ROOT = Path(__file__).resolve().parents[2]
+
+_PRELUDE = """
+import ctypes, os, signal, sys
+from comparison import _signals
+
+def exit_now():
+    os.write(2, b"exit_now\\n")
+    os._exit(143)
+
+def block_in_a_read():  # a blocking call of the main thread, as a read from a worker
+    r, _w = os.pipe()
+    os.read(r, 1)
+    os.write(2, b"the read returned\\n")
+"""
+
+
+def _run_script(script: str, tmp_path: Path, *, fake_stack: bool = True):
+    """Run ``script`` after the prelude; a stand-in ``mpi4py`` (an FE-stack name) on the path."""
+    path = [str(ROOT)]
+    if fake_stack:
+        (tmp_path / "mpi4py").mkdir()
+        (tmp_path / "mpi4py" / "__init__.py").write_text("")
+        path.insert(0, str(tmp_path))
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(path)}
+    proc = subprocess.run(
+        [sys.executable, "-c", _PRELUDE + textwrap.dedent(script)],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    return proc.returncode, proc.stderr.splitlines()
+
+
+def test_watcher_takes_sigterm_that_a_library_handler_would_have_taken(tmp_path):
+    # METIS (inside MUMPS) replaces the SIGTERM handler while it orders: with the signal
+    # blocked and taken by the watcher thread, the replaced handler never runs
+    status, err = _run_script(
+        """
+        _signals.install(exit_now, watcher=True)
+        assert signal.SIGTERM not in signal.pthread_sigmask(signal.SIG_BLOCK, [])
+        import mpi4py  # the first module of the FE stack
+        assert signal.SIGTERM in signal.pthread_sigmask(signal.SIG_BLOCK, [])
+        libc = ctypes.CDLL(None)
+        libc.signal.argtypes = [ctypes.c_int, ctypes.c_void_p]
+        libc.signal(signal.SIGTERM, None)  # SIG_DFL: without the watcher, killed by SIGTERM
+        with _signals.on_terminate(lambda: os.write(2, b"clean-up\\n")):
+            os.kill(os.getpid(), signal.SIGTERM)
+            block_in_a_read()
+        """,
+        tmp_path,
+    )
+    assert (status, err) == (143, ["clean-up", "exit_now"])
+
+
+def test_without_the_fe_stack_the_signal_is_not_blocked_and_unwinds(tmp_path):
+    status, err = _run_script(
+        """
+        _signals.install(exit_now, watcher=True)
+        try:
+            os.kill(os.getpid(), signal.SIGTERM)
+            block_in_a_read()
+        except _signals.Terminated:
+            blocked = signal.SIGTERM in signal.pthread_sigmask(signal.SIG_BLOCK, [])
+            os.write(2, b"unwound, blocked=%d\\n" % blocked)
+        """,
+        tmp_path,
+    )
+    assert (status, err) == (0, ["unwound, blocked=0"])
+
+
+def test_the_fe_stack_counts_as_loaded_from_its_first_import(tmp_path):
+    # a SIGTERM while the stack is half-imported (libpetsc mapped, petsc4py.PETSc not yet
+    # in sys.modules) ends the process without unwinding, like one after the import
+    status, err = _run_script(
+        """
+        _signals.install(exit_now)
+        assert not _signals.petsc_loaded()
+        import mpi4py
+        assert _signals.petsc_loaded() and "petsc4py.PETSc" not in sys.modules
+        try:
+            os.kill(os.getpid(), signal.SIGTERM)
+        except _signals.Terminated:
+            os.write(2, b"unwound\\n")
+        """,
+        tmp_path,
+    )
+    assert (status, err) == (143, ["exit_now"])
+
+
+def test_deferred_holds_the_signal_with_the_watcher(tmp_path):
+    status, err = _run_script(
+        """
+        import time
+        _signals.install(exit_now, watcher=True)
+        import mpi4py
+        with _signals.deferred():
+            os.kill(os.getpid(), signal.SIGTERM)
+            time.sleep(0.5)  # the watcher hands the signal on meanwhile
+            os.write(2, b"block finished\\n")
+        os.write(2, b"after the block\\n")
+        """,
+        tmp_path,
+    )
+    assert (status, err) == (143, ["block finished", "exit_now"])
+
+
+@pytest.mark.fe
+def test_sigterm_while_metis_has_its_handler_in_place(tmp_path):
+    # METIS_NodeND calls gk_sigtrap(), which makes gk_sigthrow (a longjmp out of the
+    # ordering) the SIGTERM handler until gk_siguntrap(): a SIGTERM in that window used to
+    # abort MUMPS (exit status 157) or crash the report
+    status, err = _run_script(
+        """
+        from pathlib import Path
+        _signals.no_petsc_signal_handlers()  # as the command line does
+        _signals.install(exit_now, watcher=True)  # before the stack starts its threads
+        import dolfinx_solver
+        from mpi4py import MPI
+        from petsc4py import PETSc
+        lib = Path(dolfinx_solver.__file__).parent / "lib" / "libmetis.so"
+        metis = ctypes.CDLL(str(lib))
+        metis.gk_sigtrap()
+        os.kill(os.getpid(), signal.SIGTERM)
+        block_in_a_read()
+        """,
+        tmp_path,
+        fake_stack=False,
+    )
+    assert (status, err) == (143, ["exit_now"])
