@@ -22,8 +22,10 @@ dynamic jump to a distant one otherwise).  This module finds that state:
   rejected one; converged when ``|R| <= rtol |f_int|`` and the tangent there has no
   negative pivot (a stable state, a local minimum of the energy at the prescribed values).
 
-``nonlinear.py`` is not modified; the public methods are used, and the FE snap uses its
-``_factor``/``_tangent_predictor`` for the shifted predictor of a switch.
+The public methods of ``nonlinear.py`` are used, and its MUMPS LDL^T with the inertia
+(:func:`shell_fe.nonlinear.factor_with_inertia`, shared with the arc length and Newton);
+the FE snap uses its ``_factor``/``_tangent_predictor`` for the shifted predictor of a
+switch.
 """
 
 from __future__ import annotations
@@ -237,27 +239,6 @@ def _drop(*vecs) -> None:
             v.destroy()
 
 
-def _factor_inertia(ksp, A) -> int:
-    """Set up the MUMPS LDL^T of ``A`` in ``ksp``; its negative pivots, -1 where the
-    factorization failed or found a null pivot.  The factor's Python handles end here, so
-    that :func:`petsc4py.PETSc.garbage_cleanup` can free it with the solver."""
-    from petsc4py import PETSc
-
-    ksp.setOperators(A)
-    pc = ksp.getPC()
-    pc.setFactorSetUpSolverType()
-    F = pc.getFactorMatrix()
-    F.setMumpsIcntl(13, 1)
-    F.setMumpsIcntl(24, 1)
-    try:
-        ksp.setUp()
-    except PETSc.Error:
-        return -1
-    if F.getMumpsInfog(1) < 0 or F.getMumpsInfog(28) > 0:
-        return -1
-    return int(F.getMumpsInfog(12))
-
-
 def descend_to_stable(
     problem,
     lam: float,
@@ -302,7 +283,7 @@ def descend_to_stable(
     """
     from petsc4py import PETSc
 
-    from .nonlinear import _StepFailure
+    from .nonlinear import _StepFailure, factor_with_inertia, ldlt_solver
 
     w = problem.w
     start = w.x.array.copy()
@@ -329,10 +310,7 @@ def descend_to_stable(
     e_cur, sign = min(trial)
     w.x.array[:] = start + sign * (amplitude / rms) * mode
     w.x.scatter_forward()
-    ksp = PETSc.KSP().create(problem.shell_mesh.mesh.comm)
-    ksp.setType("preonly")
-    ksp.getPC().setType("cholesky")
-    ksp.getPC().setFactorSolverType("mumps")
+    ksp = ldlt_solver(problem.shell_mesh.mesh.comm)
     inf = PETSc.NormType.NORM_INFINITY
     if not (math.isfinite(mu_start) and mu_start >= 0):
         raise ValueError(f"descend_to_stable: mu_start must be >= 0, got {mu_start}")
@@ -365,7 +343,7 @@ def descend_to_stable(
                 shifted.axpy(mu, abs_diag)
                 A.setDiagonal(shifted, addv=PETSc.InsertMode.INSERT_VALUES)
                 shifted.destroy()
-                neg = _factor_inertia(ksp, A)
+                neg = factor_with_inertia(ksp, A)[0]  # -1: failed, or null pivots
                 if near:
                     converged = neg == 0
                     neg_end = neg

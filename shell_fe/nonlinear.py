@@ -248,38 +248,19 @@ class NonlinearShell:
 
     def _factor(self, A) -> tuple[object, int]:
         """LDL^T of ``A`` (MUMPS); returns the KSP and the number of negative pivots."""
-        from petsc4py import PETSc
-
-        comm = A.getComm().tompi4py()
         if self._ksp is None:
-            ksp = PETSc.KSP().create(comm)
-            ksp.setType("preonly")
-            pc = ksp.getPC()
-            pc.setType("cholesky")
-            pc.setFactorSolverType("mumps")
-            self._ksp = ksp
-        ksp = self._ksp
-        ksp.setOperators(A)
-        pc = ksp.getPC()
-        pc.setFactorSetUpSolverType()
-        F = pc.getFactorMatrix()
-        F.setMumpsIcntl(13, 1)  # no ScaLAPACK root: exact inertia
-        F.setMumpsIcntl(24, 1)  # null pivot detection
+            self._ksp = ldlt_solver(A.getComm().tompi4py())
         t0 = time.perf_counter()
         try:
-            ksp.setUp()
-        except PETSc.Error as exc:
-            raise _StepFailure(f"factorization failed ({exc})") from None
+            negative, why = factor_with_inertia(self._ksp, A)
         finally:
             if "factorizations" not in self._timings:
                 self._timings["first_factorization"] = time.perf_counter() - t0
             self._tick("factorization", t0)
             self._timings["factorizations"] = self._timings.get("factorizations", 0) + 1
-        if F.getMumpsInfog(1) < 0:
-            raise _StepFailure(f"MUMPS error INFOG(1) = {F.getMumpsInfog(1)}")
-        if F.getMumpsInfog(28):
-            raise _StepFailure(f"singular tangent ({F.getMumpsInfog(28)} null pivots)")
-        return ksp, int(F.getMumpsInfog(12))
+        if why is not None:
+            raise _StepFailure(why)
+        return self._ksp, negative
 
     def negative_pivots(self) -> int:
         """Negative pivots of the tangent at the current state (0: stable)."""
@@ -552,6 +533,47 @@ class NonlinearShell:
             if obj is not None:
                 obj.destroy()
         self._ksp = self._A = self._lift = None
+
+
+def ldlt_solver(comm):
+    """A PETSc KSP that factorizes by the MUMPS LDL^T (``preonly``, ``cholesky``); set up
+    with :func:`factor_with_inertia`."""
+    from petsc4py import PETSc
+
+    ksp = PETSc.KSP().create(comm)
+    ksp.setType("preonly")
+    pc = ksp.getPC()
+    pc.setType("cholesky")
+    pc.setFactorSolverType("mumps")
+    return ksp
+
+
+def factor_with_inertia(ksp, A) -> tuple[int, str | None]:
+    """The MUMPS LDL^T of ``A`` in ``ksp`` (:func:`ldlt_solver`) and its inertia.
+
+    ``ICNTL(13) = 1`` (no ScaLAPACK root: the inertia is exact), ``ICNTL(24) = 1`` (null
+    pivot detection).  Returns ``(negative pivots, None)``, or ``(-1, why)`` if the
+    factorization failed or found null pivots.  No Python handle of the factor outlives
+    the call, so that :func:`petsc4py.PETSc.garbage_cleanup` frees it with the solver
+    (in parallel petsc4py defers the destruction: ``docs/shell_fe_snap.md``, "MPI").
+    """
+    from petsc4py import PETSc
+
+    ksp.setOperators(A)
+    pc = ksp.getPC()
+    pc.setFactorSetUpSolverType()
+    F = pc.getFactorMatrix()
+    F.setMumpsIcntl(13, 1)
+    F.setMumpsIcntl(24, 1)
+    try:
+        ksp.setUp()
+    except PETSc.Error as exc:
+        return -1, f"factorization failed ({exc})"
+    if F.getMumpsInfog(1) < 0:
+        return -1, f"MUMPS error INFOG(1) = {F.getMumpsInfog(1)}"
+    if F.getMumpsInfog(28):
+        return -1, f"singular tangent ({F.getMumpsInfog(28)} null pivots)"
+    return int(F.getMumpsInfog(12)), None
 
 
 class _StepFailure(Exception):

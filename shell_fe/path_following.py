@@ -254,33 +254,17 @@ class _LDLT:
     """MUMPS LDL^T of the tangent with its inertia (own KSP, settings of ``nonlinear``)."""
 
     def __init__(self, comm) -> None:
-        from petsc4py import PETSc
+        from .nonlinear import ldlt_solver
 
-        ksp = PETSc.KSP().create(comm)
-        ksp.setType("preonly")
-        pc = ksp.getPC()
-        pc.setType("cholesky")
-        pc.setFactorSolverType("mumps")
-        self.ksp = ksp
+        self.ksp = ldlt_solver(comm)
 
     def factor(self, A) -> int:
-        from petsc4py import PETSc
+        from .nonlinear import factor_with_inertia
 
-        self.ksp.setOperators(A)
-        pc = self.ksp.getPC()
-        pc.setFactorSetUpSolverType()
-        F = pc.getFactorMatrix()
-        F.setMumpsIcntl(13, 1)
-        F.setMumpsIcntl(24, 1)
-        try:
-            self.ksp.setUp()
-        except PETSc.Error as exc:
-            raise _Failure(f"factorization failed ({exc})") from None
-        if F.getMumpsInfog(1) < 0:
-            raise _Failure(f"MUMPS error INFOG(1) = {F.getMumpsInfog(1)}")
-        if F.getMumpsInfog(28):
-            raise _Failure(f"singular tangent ({F.getMumpsInfog(28)} null pivots)")
-        return int(F.getMumpsInfog(12))
+        negative, why = factor_with_inertia(self.ksp, A)
+        if why is not None:
+            raise _Failure(why)
+        return negative
 
     def solve(self, b, x) -> None:
         self.ksp.solve(b, x)
