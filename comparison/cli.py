@@ -165,7 +165,7 @@ def main(
     int
         The exit status.
     """
-    from . import _signals
+    from . import _jit_locks, _signals
 
     _signals.no_petsc_signal_handlers()  # SIGTERM must reach the handler below, also with FE
     # the executable takes SIGTERM in a thread once the FE stack is imported (METIS traps it)
@@ -174,7 +174,9 @@ def main(
         argv = list(argv) if argv is not None else sys.argv[1:]
         args = build_parser(only=_subcommand(argv)).parse_args(argv)
         run = (commands or {}).get(args.command, args._run)
-        status = int(run(args) or 0)
+        _jit_locks.watch()
+        with _signals.on_terminate(_jit_locks.release):  # the os._exit path of SIGTERM
+            status = int(run(args) or 0)
         _signals.checkpoint()
         sys.stdout.flush()
         return status
@@ -188,9 +190,11 @@ def main(
         _silence_stdout()
         return EXIT_BROKEN_PIPE
     except KeyboardInterrupt:
+        _jit_locks.release()
         report_error("kresling: interrupted")
         return EXIT_INTERRUPTED
     except Terminated:
+        _jit_locks.release()
         report_error("kresling: terminated")
         return EXIT_TERMINATED
     except OSError as exc:
