@@ -5,6 +5,11 @@ Run (serial; ``OMP_NUM_THREADS=1``):
 * ``PYTHONPATH=. python benchmarks/bench_shell_snap.py roof [n ...]`` - the hinged roof
   (Sze et al. 2004, section 3.6) on ``n x n`` full-panel meshes (default 8 16 24), both
   thicknesses: the first limit point against the published one, one Markdown row each.
+* ``PYTHONPATH=. python benchmarks/bench_shell_snap.py fsnap [--vertex-size MM]
+  [strip_along_mm ...]`` - the F_snap mesh study of (8, 0.8, 30) on graded meshes
+  (default strip_along 24 16 12 8 6 mm, the vertex size ``DEFAULT_VERTEX_SIZE``):
+  displacement control to 0.4 of the stroke in 16 steps, one row per mesh, the fitted
+  order and the extrapolated F_snap with each level's error estimate.
 * ``PYTHONPATH=. python benchmarks/bench_shell_snap.py snap [graded] [h_mm] [N lam L0 ...]
   [--out DIR] [--checkpoint-dir DIR] [--stroke-factor F] [--max-switches M] [--progress]``
   (``graded``: the meshes graded to ``DEFAULT_VERTEX_SIZE`` at the ring vertices; ``M``
@@ -154,6 +159,59 @@ def snap(
             )
 
 
+def fsnap_study(strip_alongs_mm, vertex_size_mm=None) -> None:
+    """F_snap of (8, 0.8, 30) on graded meshes of the given ``strip_along`` [mm]:
+    displacement control to 0.4 of the stroke in 16 steps (the parabola vertex through the
+    three states around the first maximum), one Markdown row per mesh; with three levels
+    or more, the order fitted to the three finest and the extrapolated F_snap (that order,
+    and p = 1 from the two finest), each level's error against both."""
+    from bar_hinge.design import KreslingDesign
+    from shell_fe.kresling_snap_nl import kresling_snap_fe
+
+    d = KreslingDesign.from_mm(8, R_MM, 30.0, 0.8)
+    vs = "auto" if vertex_size_mm is None else vertex_size_mm * 1e-3
+    print("| strip_along [mm] | vertex size [mm] | DOFs | F_snap [N] | u at F_snap [mm] "
+          "| iterations | cut-backs | time [s] |")  # fmt: skip
+    print("|---|---|---|---|---|---|---|---|")
+    levels = []
+    for sa in strip_alongs_mm:
+        t0 = time.perf_counter()
+        # h is inert on graded meshes (the strips and the vertex grading set every size)
+        r = kresling_snap_fe(d, method="displacement", stroke_factor=0.4, n_steps=16,
+                             h=48e-3, strip_along=sa * 1e-3, vertex_size=vs)  # fmt: skip
+        dt = time.perf_counter() - t0
+        levels.append((sa, r.F_snap))
+        print(
+            f"| {sa:g} | {r.vertex_size * 1e3:g} | {r.n_dofs} | {r.F_snap:.5f} | "
+            f"{r.u_snap * 1e3:.2f} | {r.newton_iterations} | {r.cutbacks} | {dt:.1f} |",
+            flush=True,
+        )
+    if len(levels) < 3:
+        return
+    (s1, _), (s2, _), (s3, _) = sorted(levels, reverse=True)[-3:]
+    p, fitted, linear = extrapolate(levels)
+    print(f"order fitted to {s1:g}, {s2:g}, {s3:g} mm: {p:.2f}; extrapolated F_snap "
+          f"{fitted:.4f} N (that order), {linear:.4f} N (p = 1, the two finest)")  # fmt: skip
+    for sa, f in levels:
+        print(f"  {sa:g} mm: error {100 * (f - fitted) / fitted:.2f} % / "
+              f"{100 * (f - linear) / linear:.2f} %")  # fmt: skip
+
+
+def extrapolate(levels) -> tuple[float, float, float]:
+    """``(p, F_p, F_1)`` of F_snap levels ``[(strip_along, F_snap), ...]``: the order ``p``
+    of ``F = F_inf + C s^p`` through the three finest, its ``F_inf``, and the ``p = 1``
+    extrapolation of the two finest."""
+    from scipy.optimize import brentq
+
+    (s1, f1), (s2, f2), (s3, f3) = sorted(levels, reverse=True)[-3:]
+
+    def ratio(p):
+        return (s1**p - s2**p) / (s2**p - s3**p) - (f1 - f2) / (f2 - f3)
+
+    p = brentq(ratio, 0.05, 6.0)
+    return p, f3 - (f2 - f3) / (s2**p - s3**p) * s3**p, f3 - (f2 - f3) / (s2 / s3 - 1.0)
+
+
 def _store(out, name, design, r, N, lam, L0, stroke_factor, wall, peak) -> None:
     """The path as one JSON file ``out/name.json`` (``comparison.studies.fe_snap_paths``)."""
     import json
@@ -187,10 +245,22 @@ def _store(out, name, design, r, N, lam, L0, stroke_factor, wall, peak) -> None:
 
 def main() -> None:
     argv = sys.argv[1:]
-    if not argv or argv[0] not in ("roof", "snap"):
-        raise SystemExit("usage: bench_shell_snap.py roof [n ...] | snap [h_mm] [N lam L0 ...]")
+    if not argv or argv[0] not in ("roof", "snap", "fsnap"):
+        raise SystemExit(
+            "usage: bench_shell_snap.py roof [n ...] | snap [h_mm] [N lam L0 ...] | "
+            "fsnap [--vertex-size MM] [strip_along_mm ...]"
+        )
     if argv[0] == "roof":
         roof([int(a) for a in argv[1:]] or [8, 16, 24])
+        return
+    if argv[0] == "fsnap":
+        rest = argv[1:]
+        vertex = None
+        if "--vertex-size" in rest:
+            i = rest.index("--vertex-size")
+            vertex = float(rest[i + 1])
+            del rest[i : i + 2]
+        fsnap_study([float(a) for a in rest] or [24.0, 16.0, 12.0, 8.0, 6.0], vertex)
         return
     graded = "graded" in argv
     progress = "--progress" in argv
