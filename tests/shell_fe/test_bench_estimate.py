@@ -59,3 +59,18 @@ def test_estimate_recovers_known_limits_and_checks_the_coarser_triplet():
         assert k["predicted_last"] == pytest.approx(values[-1], rel=1e-12)
         assert k["value_prev"] == pytest.approx(k["value_new"], rel=1e-12)
         assert k["true_e_prev_finest"] == pytest.approx(k["e_prev"], rel=1e-9)
+
+
+def test_snap_extrapolation_recovers_a_known_limit_and_order():
+    """bench_shell_snap.extrapolate: F = 3.7 + 0.002 s^1.6 on 24, 16, 12, 8, 6 mm gives the
+    order and the limit from the three finest; p = 1 on the two finest lies below."""
+    spec = importlib.util.spec_from_file_location(
+        "bench_shell_snap", BENCH.with_name("bench_shell_snap.py")
+    )
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    levels = [(s, 3.7 + 0.002 * s**1.6) for s in (24.0, 16.0, 12.0, 8.0, 6.0)]
+    p, fitted, linear = bench.extrapolate(levels)
+    assert p == pytest.approx(1.6, rel=1e-8)
+    assert fitted == pytest.approx(3.7, rel=1e-10)
+    assert linear < fitted
