@@ -153,8 +153,9 @@ class FESnapResult:
         Element length at the ring vertices [m] (None: not graded).
     switches : tuple of dict
         The branch switches (:func:`_switch_branch`): where the followed branch lost
-        stability, the shortening, the forces before and after, the eigenvalues, the
-        pivot counts and the energies.
+        stability, the shortening, the forces before and after, the eigenvalues (where
+        they were computed: after a loss of stability, or where the unperturbed descent
+        of a failed step found no stable state), the pivot counts and the energies.
     """
 
     complete: bool
@@ -190,8 +191,10 @@ def _switch_branch(
     failure): the ``neg + 2`` eigenpairs of the tangent nearest 0 at ``lam``, the state
     perturbed along the lowest eigenvector (largest nodal translation ``amplitude`` [m],
     the sign of lower energy) with the prescribed values at ``lam_to``, the energy
-    minimized there (:func:`shell_fe.branch_switching.descend_to_stable`).  Returns a
-    record (keys named with their units); on failure the state is left at ``lam``."""
+    minimized there (:func:`shell_fe.branch_switching.descend_to_stable`); with
+    ``neg = 0`` first the unperturbed descent from the tangent predictor, the eigenpairs
+    and the perturbed one only if it finds no stable state.  Returns a record (keys named
+    with their units); on failure the state is left at ``lam``."""
     from .branch_switching import descend_to_stable, lowest_eigenpairs
 
     u_c, F_c = shortening(problem), force_of(problem)
@@ -202,7 +205,9 @@ def _switch_branch(
         "amplitude_mm": 1e3 * amplitude,
         "after_failure": failure,
     }
-    try:
+
+    def eigenpairs():
+        # the eigenpairs at lam (the state of the call), nearest 0
         n_pairs = int(neg) + 2
         eig = lowest_eigenpairs(problem, n_pairs)
         # the pairs nearest 0 may all be positive when a negative eigenvalue is larger in
@@ -210,11 +215,17 @@ def _switch_branch(
         while neg > 0 and not np.any(eig.values < 0) and n_pairs < int(neg) + 26:
             n_pairs += 8
             eig = lowest_eigenpairs(problem, n_pairs)
-    except RuntimeError as exc:
-        record.update(converged=False, reason=str(exc), iterations=0, negative_pivots=neg)
-        return record
-    record["eigenvalues"] = [float(v) for v in eig.values]
+        record["eigenvalues"] = [float(v) for v in eig.values]
+        return eig
+
     saved = problem.w.x.array.copy()
+    eig = None
+    if neg > 0:
+        try:
+            eig = eigenpairs()
+        except RuntimeError as exc:
+            record.update(converged=False, reason=str(exc), iterations=0, negative_pivots=neg)
+            return record
     if lam_to != lam:
         # the tangent predictor to lam_to (the prescribed increment lifted), from which the
         # descent starts (a bare move of the prescribed dofs is a large local strain)
@@ -225,10 +236,23 @@ def _switch_branch(
     if neg == 0:
         # after a failed arc-length step from a stable state: first the globalized Newton
         # of the descent without a perturbation (a displacement step the arc length could
-        # not make); the eigenvector perturbation only if that finds no stable state
-        res = descend_to_stable(problem, lam_to, eig.vectors[0], 0.0, mu_start=0.0, verbose=verbose)
+        # not make); the eigenpairs at lam and the perturbation along the lowest one only
+        # if that finds no stable state (they are computed then: an eigen solve costs
+        # several factorizations, and most of these descents need none)
+        res = descend_to_stable(problem, lam_to, np.zeros_like(start), 0.0, mu_start=0.0,
+                                verbose=verbose)  # fmt: skip
         record["unperturbed"] = res.converged
         if not res.converged:
+            problem.w.x.array[:] = saved
+            problem.w.x.scatter_forward()
+            try:
+                eig = eigenpairs()
+            except RuntimeError as exc:
+                record.update(
+                    converged=False, reason=str(exc), iterations=res.iterations,
+                    negative_pivots=neg,
+                )  # fmt: skip
+                return record
             problem.w.x.array[:] = start
             problem.w.x.scatter_forward()
     if res is None or not res.converged:

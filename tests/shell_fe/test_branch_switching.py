@@ -111,6 +111,33 @@ def test_chord_steps_reach_the_same_stable_state(monkeypatch):
     assert chord.energy_end == pytest.approx(plain.energy_end, rel=1e-9)
 
 
+def test_switch_after_a_failed_step_perturbs_only_when_the_plain_descent_fails():
+    """``_switch_branch`` with no negative pivot reported (after a failed step) from the
+    flat strip past its critical shortening (an equilibrium, unstable): the plain descent
+    ends at that saddle, so the eigenpairs at the state are computed then and the
+    perturbed descent reaches the buckled stable state."""
+    from shell_fe.kresling_snap_nl import _switch_branch
+
+    prob = _strip(2.5)
+    record = _switch_branch(
+        prob,
+        1.0,
+        1.0,
+        0,
+        0.01 * L,
+        lambda p: 0.0,
+        lambda p: float(-p.reactions()[-1]),
+        failure="a failed step (test)",
+    )
+    assert record["unperturbed"] is False
+    assert len(record["eigenvalues"]) == 2
+    assert record["eigenvalues"][0] < 0
+    assert record["converged"]
+    assert record["negative_pivots"] == 0
+    assert record["energy_after_J"] < record["energy_before_J"]
+    prob.destroy()
+
+
 @pytest.mark.slow
 def test_switching_on_two_ranks_matches_serial():
     """The eigenpairs (SLEPc, MUMPS) and the energy descent under mpiexec -n 2 give the

@@ -212,7 +212,9 @@ def test_kresling_fe_snap_whole_path_with_branch_switching():
     (3.773 -> 1.744 N), then displacement steps; F_min 0.1047 N (0.1046 N with the
     arc-length continuation; this coarse ungraded mesh is not bistable, the graded
     meshes are: docs/shell_fe_snap.md), 46 states, 364 iterations (415 before the
-    descent's chord steps, the same F_min to 4e-11 N), about 20-30 s."""
+    descent's chord steps, the same F_min to 4e-11 N), about 20-30 s; on the machine of
+    the fourth round 49 states, 396 iterations, F_min 0.1040 N (round-off of another
+    stack)."""
     from bar_hinge.design import KreslingDesign
 
     d = KreslingDesign.from_mm(8, 30.0, 30.0, 0.8)
@@ -227,6 +229,9 @@ def test_kresling_fe_snap_whole_path_with_branch_switching():
     assert all(sw["converged"] for sw in r.switches)
     drops = [sw["F_before_N"] - sw["F_after_N"] for sw in r.switches]
     assert max(drops) > 1.0  # a real jump, not a displacement step
+    for sw in r.switches:  # eigenpairs only where the perturbation needed them
+        needed = sw["negative_pivots_before"] > 0 or not sw.get("unperturbed", True)
+        assert ("eigenvalues" in sw) == needed
     neg = r.negative_pivots
     for i in np.flatnonzero(neg > 0):
         assert neg[i + 1] == 0
