@@ -188,9 +188,9 @@ def fsnap_study(strip_alongs_mm, vertex_size_mm=None) -> None:
         )
     if len(levels) < 3:
         return
-    (s1, _), (s2, _), (s3, _) = sorted(levels, reverse=True)[-3:]
     p, fitted, linear = extrapolate(levels)
-    print(f"order fitted to {s1:g}, {s2:g}, {s3:g} mm: {p:.2f}; extrapolated F_snap "
+    sizes = ", ".join(f"{sa:g}" for sa, _ in sorted(levels, reverse=True)[-3:])
+    print(f"order fitted to {sizes} mm: {p:.2f}; extrapolated F_snap "
           f"{fitted:.4f} N (that order), {linear:.4f} N (p = 1, the two finest)")  # fmt: skip
     for sa, f in levels:
         print(f"  {sa:g} mm: error {100 * (f - fitted) / fitted:.2f} % / "

@@ -207,7 +207,15 @@ def _switch_branch(
     }
 
     def eigenpairs():
-        # the eigenpairs at lam (the state of the call), nearest 0
+        # the eigenpairs at lam (the state of the call), nearest 0; None (the record says
+        # why) if the eigen solve fails
+        try:
+            return _eigenpairs()
+        except RuntimeError as exc:
+            record.update(converged=False, reason=str(exc), negative_pivots=neg)
+            return None
+
+    def _eigenpairs():
         n_pairs = int(neg) + 2
         eig = lowest_eigenpairs(problem, n_pairs)
         # the pairs nearest 0 may all be positive when a negative eigenvalue is larger in
@@ -221,10 +229,9 @@ def _switch_branch(
     saved = problem.w.x.array.copy()
     eig = None
     if neg > 0:
-        try:
-            eig = eigenpairs()
-        except RuntimeError as exc:
-            record.update(converged=False, reason=str(exc), iterations=0, negative_pivots=neg)
+        eig = eigenpairs()
+        if eig is None:
+            record["iterations"] = 0
             return record
     if lam_to != lam:
         # the tangent predictor to lam_to (the prescribed increment lifted), from which the
@@ -245,13 +252,9 @@ def _switch_branch(
         if not res.converged:
             problem.w.x.array[:] = saved
             problem.w.x.scatter_forward()
-            try:
-                eig = eigenpairs()
-            except RuntimeError as exc:
-                record.update(
-                    converged=False, reason=str(exc), iterations=res.iterations,
-                    negative_pivots=neg,
-                )  # fmt: skip
+            eig = eigenpairs()
+            if eig is None:
+                record["iterations"] = res.iterations
                 return record
             problem.w.x.array[:] = start
             problem.w.x.scatter_forward()
