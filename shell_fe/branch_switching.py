@@ -193,11 +193,12 @@ class _Energy:
     def __init__(self, problem) -> None:
         from dolfinx import fem
 
+        from .jit import nonlinear_jit_options
         from .nonlinear_kinematics import nonlinear_energy
 
         msh = problem.shell_mesh.mesh
         energy = sum(nonlinear_energy(problem.w, msh, problem.fields, problem.options).values())
-        self.form = fem.form(energy)
+        self.form = fem.form(energy, jit_options=nonlinear_jit_options())
         self.comm = msh.comm
 
     def __call__(self) -> float:
@@ -295,10 +296,7 @@ def descend_to_stable(
     e_start = energy()
 
     def residual_norms():
-        f = problem.internal_force()
-        scale = float(f.norm())
-        f.destroy()
-        b = problem.residual(lam)
+        b, scale = problem.residual_and_force_norm(lam)
         return b, float(b.norm()), scale
 
     # the sign with the lower energy

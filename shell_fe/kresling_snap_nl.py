@@ -483,6 +483,7 @@ class _EnergyProbe:
         import ufl
         from dolfinx import fem
 
+        from .jit import nonlinear_jit_options
         from .nonlinear_kinematics import nonlinear_energy
 
         msh = problem.shell_mesh.mesh
@@ -496,7 +497,7 @@ class _EnergyProbe:
                 integrand = integrand + itg.integrand() * q * ufl.dx(
                     domain=msh, metadata=itg.metadata()
                 )
-            self.forms[term] = fem.form(integrand)
+            self.forms[term] = fem.form(integrand, jit_options=nonlinear_jit_options())
         n_local = msh.topology.index_map(2).size_local
         mt = problem.shell_mesh.cell_tags
         cell_tag = np.zeros(n_local, dtype=np.int64)

@@ -46,6 +46,7 @@ import numpy as np
 from .forms import (
     ShellFields,
 )
+from .jit import nonlinear_jit_options
 from .material import ShellMaterial
 from .membrane import BarMembrane
 from .mesh import ShellMesh
@@ -147,8 +148,8 @@ class NonlinearShell:
         v, dw = ufl.TestFunction(V), ufl.TrialFunction(V)
         residual = ufl.derivative(energy, w, v)
         jacobian = ufl.derivative(residual, w, dw)
-        residual_form = fem.form(residual)
-        jacobian_form = fem.form(jacobian)
+        residual_form = fem.form(residual, jit_options=nonlinear_jit_options())
+        jacobian_form = fem.form(jacobian, jit_options=nonlinear_jit_options())
 
         prescribed = []
         n_owned = V.dofmap.index_map.size_local * V.dofmap.index_map_bs
@@ -212,12 +213,18 @@ class NonlinearShell:
 
     def residual(self, lam: float):
         """Out-of-balance force ``dU/dw - lambda f_ext`` with zero Dirichlet rows (Vec)."""
+        return self.residual_and_force_norm(lam)[0]
+
+    def residual_and_force_norm(self, lam: float) -> tuple:
+        """:meth:`residual` and ``|dU/dw|_2`` over all rows (the reactions included) [N],
+        from one assembly of the internal force."""
         from dolfinx.fem import petsc as fpetsc
 
         b = self.internal_force()
+        force_norm = float(b.norm())
         b.axpy(-lam, self.f_ext)
         fpetsc.set_bc(b, self.bcs)
-        return b
+        return b, force_norm
 
     def tangent(self):
         """The tangent stiffness at the current state (Dirichlet rows/columns: unit diagonal)."""

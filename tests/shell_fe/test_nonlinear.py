@@ -205,3 +205,64 @@ def test_predictor_is_checked():
 
     with pytest.raises(ValueError, match="predictor"):
         NewtonOptions(predictor="linear")
+
+
+def test_compiler_options_change_the_forms_by_round_off_only():
+    """The nonlinear forms' flags (:mod:`shell_fe.jit`) against DOLFINx's default ``-O2``:
+    the same residual and tangent at a finite state to round-off, and a NaN in the state
+    reaches the residual with both (no finite-math assumption)."""
+    import ufl
+    from dolfinx import fem
+    from dolfinx.fem import petsc as fpetsc
+
+    from shell_fe import ShellMaterial, ShellOptions
+    from shell_fe.jit import NONLINEAR_JIT_OPTIONS, nonlinear_jit_options
+    from shell_fe.model import function_space, shell_fields
+    from shell_fe.nonlinear import nonlinear_energy
+
+    flags = set(NONLINEAR_JIT_OPTIONS["cffi_extra_compile_args"])
+    assert not flags & {"-ffast-math", "-ffinite-math-only", "-Ofast"}
+    sm = _t_junction()
+    opts = ShellOptions()
+    V = function_space(sm.mesh, opts)
+    fields = shell_fields(sm, ShellMaterial(2e9, 0.3, 1e-3))
+    w = fem.Function(V)
+    # rotations of about 0.05 rad: the trigonometric branch of the Rodrigues coefficients
+    w.x.array[:] = 0.05 * np.random.default_rng(1).standard_normal(w.x.array.size)
+    energy = sum(nonlinear_energy(w, sm.mesh, fields, opts).values())
+    residual = ufl.derivative(energy, w, ufl.TestFunction(V))
+    jacobian = ufl.derivative(residual, w, ufl.TrialFunction(V))
+    compiled = {}
+    for name, jit in (("-O2", {"cffi_extra_compile_args": ["-O2", "-g0"]}),
+                      ("project", nonlinear_jit_options())):  # fmt: skip
+        compiled[name] = (fem.form(residual, jit_options=jit), fem.form(jacobian, jit_options=jit))
+    vectors, matrices = {}, {}
+    for name, (r_form, j_form) in compiled.items():
+        vectors[name] = fem.assemble_vector(r_form).array.copy()
+        matrices[name] = fpetsc.assemble_matrix(j_form)
+        matrices[name].assemble()
+    b0 = vectors["-O2"]
+    assert np.linalg.norm(vectors["project"] - b0) <= 1e-12 * np.linalg.norm(b0)
+    assert _matrix_rel_diff(matrices["project"], matrices["-O2"]) < 1e-12
+    w.x.array[5] = np.nan
+    for r_form, _ in compiled.values():
+        assert not np.all(np.isfinite(fem.assemble_vector(r_form).array))
+
+
+def test_residual_and_force_norm_is_one_assembly_of_the_same_values():
+    """``residual_and_force_norm``: the residual of :meth:`residual` and the norm of the
+    internal force, bit for bit, at a state off equilibrium with a prescribed value."""
+    from shell_fe import Fix, ShellMaterial, ShellOptions, on_marker
+    from shell_fe.nonlinear import NonlinearShell
+
+    sm = _t_junction()
+    fixes = (Fix(on_marker(lambda x: np.isclose(x[1], 0.0)), "u", (0, 1, 2), 0.01),)
+    problem = NonlinearShell.create(sm, ShellMaterial(2e9, 0.3, 1e-3), fixes, (), ShellOptions())
+    problem.w.x.array[:] = 1e-3 * np.random.default_rng(2).standard_normal(problem.w.x.array.size)
+    problem.w.x.scatter_forward()
+    b, force_norm = problem.residual_and_force_norm(0.7)
+    f = problem.internal_force()
+    assert force_norm == float(f.norm())
+    assert np.array_equal(b.getArray(), problem.residual(0.7).getArray())
+    assert np.any(b.getArray() != f.getArray())  # the prescribed rows are zeroed
+    problem.destroy()
