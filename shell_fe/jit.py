@@ -3,9 +3,9 @@
 The tangent of the nonlinear shell (``docs/shell_fe.md``) is the hot kernel of every
 nonlinear path: its generated C code evaluates about 17000 intermediate values per
 quadrature point of the bending term (the second variation of the rotated director), and
-its assembly was 45-55 % of an iteration of the FE snap.  Compiled with
+its assembly was about 45 % of an iteration of the FE snap.  Compiled with
 :data:`NONLINEAR_JIT_OPTIONS` instead of DOLFINx's default ``-O2`` it assembles in about
-0.6-0.7 of the time (``docs/shell_fe_snap.md``, "Run time, fifth round").
+two thirds of the time (``docs/shell_fe.md``, "Compiler flags of the nonlinear forms").
 
 * ``-O3 -march=native``: loop vectorization with the machine's vector instructions (AVX2
   and FMA here).  The forms are compiled on the machine that runs them; a JIT cache

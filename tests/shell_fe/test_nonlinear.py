@@ -208,37 +208,40 @@ def test_predictor_is_checked():
 
 
 def test_compiler_options_change_the_forms_by_round_off_only():
-    """The nonlinear forms' flags (:mod:`shell_fe.jit`) against DOLFINx's default ``-O2``:
-    the same residual and tangent at a finite state to round-off (measured: 2.8e-16 and
-    3.7e-16 relative), and a NaN in the state reaches the residual with both (no
-    finite-math assumption)."""
+    """The forms of :class:`NonlinearShell` are compiled with the flags of
+    :mod:`shell_fe.jit`, and against DOLFINx's default ``-O2`` they give the same residual
+    and tangent at a finite state to round-off (measured: 2.8e-16 and 3.7e-16 relative);
+    a NaN in the state reaches the residual with both (no finite-math assumption)."""
     import ufl
     from dolfinx import fem
     from dolfinx.fem import petsc as fpetsc
 
     from shell_fe import ShellMaterial, ShellOptions
     from shell_fe.jit import NONLINEAR_JIT_OPTIONS, nonlinear_jit_options
-    from shell_fe.model import function_space, shell_fields
-    from shell_fe.nonlinear import nonlinear_energy
+    from shell_fe.nonlinear import NonlinearShell, nonlinear_energy
 
     flags = set(NONLINEAR_JIT_OPTIONS["cffi_extra_compile_args"])
     assert not flags & {"-ffast-math", "-ffinite-math-only", "-Ofast"}
     sm = _t_junction()
-    opts = ShellOptions()
-    V = function_space(sm.mesh, opts)
-    fields = shell_fields(sm, ShellMaterial(2e9, 0.3, 1e-3))
-    w = fem.Function(V)
+    problem = NonlinearShell.create(sm, ShellMaterial(2e9, 0.3, 1e-3), (), (), ShellOptions())
+    w = problem.w
     # rotations of about 0.05 rad: the trigonometric branch of the Rodrigues coefficients
     w.x.array[:] = 0.05 * np.random.default_rng(1).standard_normal(w.x.array.size)
-    energy = sum(nonlinear_energy(w, sm.mesh, fields, opts).values())
-    residual = ufl.derivative(energy, w, ufl.TestFunction(V))
-    jacobian = ufl.derivative(residual, w, ufl.TrialFunction(V))
-    compiled = {}
-    for name, jit in (("-O2", {"cffi_extra_compile_args": ["-O2", "-g0"]}),
-                      ("project", nonlinear_jit_options())):  # fmt: skip
-        compiled[name] = (fem.form(residual, jit_options=jit), fem.form(jacobian, jit_options=jit))
+    energy = sum(nonlinear_energy(w, sm.mesh, problem.fields, problem.options).values())
+    residual = ufl.derivative(energy, w, ufl.TestFunction(problem.V))
+    jacobian = ufl.derivative(residual, w, ufl.TrialFunction(problem.V))
+    # the same forms compiled with the project's flags are the problem's (one module)
+    for expr, compiled in ((residual, problem.residual_form), (jacobian, problem.jacobian_form)):
+        flagged = fem.form(expr, jit_options=nonlinear_jit_options())
+        assert flagged.module.__name__ == compiled.module.__name__
+    o2 = {"cffi_extra_compile_args": ["-O2", "-g0"]}
+    forms = {
+        "project": (problem.residual_form, problem.jacobian_form),
+        "-O2": (fem.form(residual, jit_options=o2), fem.form(jacobian, jit_options=o2)),
+    }
+    assert forms["-O2"][1].module.__name__ != problem.jacobian_form.module.__name__
     vectors, matrices = {}, {}
-    for name, (r_form, j_form) in compiled.items():
+    for name, (r_form, j_form) in forms.items():
         vectors[name] = fem.assemble_vector(r_form).array.copy()
         matrices[name] = fpetsc.assemble_matrix(j_form)
         matrices[name].assemble()
@@ -246,8 +249,9 @@ def test_compiler_options_change_the_forms_by_round_off_only():
     assert np.linalg.norm(vectors["project"] - b0) <= 1e-12 * np.linalg.norm(b0)
     assert _matrix_rel_diff(matrices["project"], matrices["-O2"]) < 1e-12
     w.x.array[5] = np.nan
-    for r_form, _ in compiled.values():
+    for r_form, _ in forms.values():
         assert not np.all(np.isfinite(fem.assemble_vector(r_form).array))
+    problem.destroy()
 
 
 def test_residual_and_force_norm_is_one_assembly_of_the_same_values():
