@@ -19,8 +19,10 @@ dynamic jump to a distant one otherwise).  This module finds that state:
   to 3 times along ``dx``) lowers the energy (or, near the minimum, where energy
   differences are round-off, the residual),
   lowered 10-fold after every accepted step (to ``mu = 0``: Newton), raised 4-fold after a
-  rejected one; converged when ``|R| <= rtol |f_int|`` and the tangent there has no
-  negative pivot (a stable state, a local minimum of the energy at the prescribed values).
+  rejected one; converged when ``|R| <= rtol |f_int|`` (or, where round-off keeps the
+  residual above that, when it is below the round-off floor and the state has settled:
+  :data:`SETTLED_RTOL`) and the tangent there has no negative pivot (a stable state, a
+  local minimum of the energy at the prescribed values).
 
 The public methods of ``nonlinear.py`` are used, and its MUMPS LDL^T with the inertia
 (:func:`shell_fe.nonlinear.factor_with_inertia`, shared with the arc length and Newton);
@@ -232,6 +234,20 @@ MU_DOWN, MU_UP_INDEFINITE, MU_UP_REJECTED = 10.0, 10.0, 4.0
 #: (graded h = 48 mm, the same checkpoint at 26.54 mm, 50 steps, the two runs side by
 #: side): 2 gave 10.81 mm of path in 168.9 s, 0 gave 7.71 mm in 217.0 s (1.8 x per mm).
 CHORD_STEPS = 2
+#: A state of :func:`descend_to_stable` is also converged when the last accepted step, a
+#: full one with the shift at its end (``mu`` 0, or its least value 1e-9 in the
+#: factorization used: Newton or a chord step), moved the state by at most
+#: ``SETTLED_RTOL |w|_inf`` (it has settled to the round-off of ``w``; its residual
+#: cannot fall further) and the residual is below both the round-off floor of the
+#: internal forces, ``ROUND_OFF_FACTOR eps |K|_inf |w|_inf`` (the floor of
+#: :class:`shell_fe.nonlinear.NonlinearShell`'s Newton, ``|K|`` of the last tangent
+#: assembled), and ``SETTLED_RESIDUAL_RTOL |f_int|``.  Without it, on the 2 % mesh
+#: of the FE snap (graded h = 32 mm, 50835 DOFs), where the residual's round-off (6-7e-9
+#: N) is above ``1e-9 |f_int|`` (5.5e-9 N) near state (0), 45 % of the descent iterations
+#: of a path (chord ones included) repeated steps of 5e-12 until the residual happened to
+#: fall below the tolerance.
+SETTLED_RTOL = 1e-9
+SETTLED_RESIDUAL_RTOL = 1e-7
 
 
 def _drop(*vecs) -> None:
@@ -269,7 +285,8 @@ def descend_to_stable(
         globalized Newton from the current state).
     rtol : float
         Convergence: ``|R|_2 <= rtol |f_int|_2`` (the free rows; ``f_int`` on all rows, i.e.
-        the reactions included) and no negative pivot there.
+        the reactions included), or ``|R|_2`` below the round-off floor after a settled
+        step (:data:`SETTLED_RTOL`), and no negative pivot there.
     max_iterations : int
         Iterations (each one factorization of the shifted tangent) before giving up.
     mu_start : float
@@ -284,7 +301,7 @@ def descend_to_stable(
     """
     from petsc4py import PETSc
 
-    from .nonlinear import _StepFailure, factor_with_inertia, ldlt_solver
+    from .nonlinear import ROUND_OFF_FACTOR, _StepFailure, factor_with_inertia, ldlt_solver
 
     w = problem.w
     start = w.x.array.copy()
@@ -319,10 +336,14 @@ def descend_to_stable(
     dx = w.x.petsc_vec.duplicate()
     diag = abs_diag = None
     chord_left = chord_its = 0
+    a_norm = floor = 0.0  # |K|_inf of the last tangent assembled, the residual's floor
+    settled = False  # the last accepted step: unshifted, full, at the round-off of w
     try:
         b, rnorm, scale = residual_norms()
         while it < max_iterations:
-            near = rnorm <= rtol * scale
+            near = rnorm <= rtol * scale or (
+                settled and rnorm <= min(floor, SETTLED_RESIDUAL_RTOL * scale)
+            )
             chord = chord_left > 0 and not near
             if chord:
                 chord_left -= 1
@@ -334,6 +355,7 @@ def descend_to_stable(
                 if diag is None:
                     # the tangent of this state, assembled once for every shift tried at it
                     A = problem.tangent()
+                    a_norm = float(A.norm(inf))
                     diag = A.getDiagonal()
                     abs_diag = diag.copy()
                     abs_diag.abs()
@@ -366,6 +388,7 @@ def descend_to_stable(
             b_new, r_new, scale = residual_norms()
             dnorm = alpha * float(dx.norm(inf))
             wnorm = float(w.x.petsc_vec.norm(inf))
+            floor = ROUND_OFF_FACTOR * np.finfo(float).eps * a_norm * wnorm
             # accept a lower energy; near the minimum (mu = 0) energy differences are below
             # round-off: a smaller residual is accepted there
             ok = math.isfinite(e_new) and (
@@ -375,11 +398,12 @@ def descend_to_stable(
                 print(
                     f"  descent it {it}{' (chord)' if chord else ''}: mu {mu:.2e} alpha "
                     f"{alpha:g} E {e_new:.9e} "
-                    f"({'ok' if ok else 'no'}) |R| {r_new:.3e} / {scale:.3e} |dx| {dnorm:.3e} "
-                    f"|w| {wnorm:.3e}",
+                    f"({'ok' if ok else 'no'}) |R| {r_new:.3e} / {scale:.3e} (floor "
+                    f"{floor:.3e}) |dx| {dnorm:.3e} |w| {wnorm:.3e}",
                     flush=True,
                 )
             if ok:
+                settled = mu == 0.0 and alpha == 1.0 and dnorm <= SETTLED_RTOL * wnorm
                 improved = r_new < rnorm
                 b.destroy()
                 b, rnorm, e_cur = b_new, r_new, e_new

@@ -111,6 +111,41 @@ def test_chord_steps_reach_the_same_stable_state(monkeypatch):
     assert chord.energy_end == pytest.approx(plain.energy_end, rel=1e-9)
 
 
+def test_descent_accepts_a_state_settled_at_the_round_off_floor(monkeypatch):
+    """A residual tolerance below round-off (``rtol = 1e-30``) is met at the floor: the
+    descent converges once an unshifted full step moved the state by at most
+    ``SETTLED_RTOL |w|_inf`` and the residual is below the round-off floor, at
+    the buckled state of ``rtol = 1e-9`` (force and amplitude to 1e-8, energy to 1e-12);
+    without the acceptance at the floor (``SETTLED_RTOL = 0``) the same descent does not
+    converge in 60 iterations (on the 2 % mesh of the FE snap, where the floor is above
+    ``1e-9 |f_int|``, such descents needed 7-101 iterations instead of 1-3)."""
+    from shell_fe import branch_switching
+    from shell_fe.branch_switching import descend_to_stable, lowest_eigenpairs
+
+    out = {}
+    for name, rtol, settled in (("plain", 1e-9, 1e-9), ("floor", 1e-30, 1e-9),
+                                ("none", 1e-30, 0.0)):  # fmt: skip
+        monkeypatch.setattr(branch_switching, "SETTLED_RTOL", settled)
+        prob = _strip(2.5)
+        eig = lowest_eigenpairs(prob, 2)
+        res = descend_to_stable(
+            prob, 1.0, eig.vectors[0], 0.01 * L, eigenvalue=eig.values[0], rtol=rtol,
+            max_iterations=60,
+        )  # fmt: skip
+        a = np.max(np.abs(prob.w.sub(0).collapse().x.array.reshape(-1, 3)[:, 2]))
+        out[name] = (res, -float(prob.reactions()[-1]), a)
+        prob.destroy()
+    (plain, f_plain, a_plain), (floor, f_floor, a_floor) = out["plain"], out["floor"]
+    assert plain.converged and floor.converged
+    assert floor.negative_pivots == 0
+    assert floor.iterations <= plain.iterations + 3
+    assert f_floor == pytest.approx(f_plain, rel=1e-8)
+    assert a_floor == pytest.approx(a_plain, rel=1e-8)
+    assert floor.energy_end == pytest.approx(plain.energy_end, rel=1e-12)
+    assert not out["none"][0].converged
+    assert out["none"][0].iterations == 60
+
+
 def test_switch_after_a_failed_step_perturbs_only_when_the_plain_descent_fails():
     """``_switch_branch`` with no negative pivot reported (after a failed step) from the
     flat strip past its critical shortening (an equilibrium, unstable): the plain descent
