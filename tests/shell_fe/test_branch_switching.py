@@ -136,7 +136,8 @@ def test_descent_accepts_a_state_settled_at_the_round_off_floor(monkeypatch):
         out[name] = (res, -float(prob.reactions()[-1]), a)
         prob.destroy()
     (plain, f_plain, a_plain), (floor, f_floor, a_floor) = out["plain"], out["floor"]
-    assert plain.converged and floor.converged
+    assert plain.converged
+    assert floor.converged
     assert floor.negative_pivots == 0
     assert floor.iterations <= plain.iterations + 3
     assert f_floor == pytest.approx(f_plain, rel=1e-8)
