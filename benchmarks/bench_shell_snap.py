@@ -10,23 +10,23 @@ Run (serial; ``OMP_NUM_THREADS=1``):
   (default strip_along 24 16 12 8 6 mm, the vertex size ``DEFAULT_VERTEX_SIZE``):
   displacement control to 0.4 of the stroke in 16 steps, one row per mesh, the fitted
   order and the extrapolated F_snap with each level's error estimate.
-* ``PYTHONPATH=. python benchmarks/bench_shell_snap.py snap [graded] [h_mm] [N lam L0 ...]
-  [--out DIR] [--checkpoint-dir DIR] [--stroke-factor F] [--max-switches M] [--progress]``
-  (``graded``: the meshes graded to ``DEFAULT_VERTEX_SIZE`` at the ring vertices; ``M``
-  the largest number of branch switches, default 40) - the FE snap path of the designs
-  (default (8, 0.8, 30), R = 30 mm) at mesh size ``h_mm`` (default 24; strip_along = h / 2,
-  one element across each half strip, w = 1 mm) beside the bar-hinge snap: F_snap, F_min,
-  bistability, the FE's state (0) (branch switching where the symmetric path loses
-  stability, ``docs/shell_fe_snap.md``; 20 target steps, the snap's default arc-length
-  options with at most 400 steps, ``allow_partial``); one line per state and per branch
-  switch; the run time of the FE path as a ratio to the 10-minute aim and the peak memory
-  (``ru_maxrss``) as a ratio to 8 GB.  ``--out DIR``: the path as one JSON file per
-  design (the stored paths of the report, ``benchmarks/results/kresling_snap``,
-  :mod:`comparison.studies.fe_snap_paths`); ``--checkpoint-dir DIR``: a checkpoint per
-  design there (an interrupted run resumes, also under ``mpiexec``, with any number of
-  ranks); under ``mpiexec -n 2`` the same, rank 0 printing, the memory summed over the
-  ranks.  ``--progress``: one line per converged state, branch switch and displacement
-  step while the path runs (the arc length's ``verbose``).
+* ``PYTHONPATH=. python benchmarks/bench_shell_snap.py snap [graded] [h_mm] [N lam L0 ...] [--out
+  DIR] [--checkpoint-dir DIR] [--stroke-factor F] [--max-switches M] [--max-steps S]
+  [--progress]`` (``graded``: the meshes graded to ``DEFAULT_VERTEX_SIZE`` at the ring vertices;
+  ``M`` the largest number of branch switches, default 40; ``S`` the largest number of arc-length
+  and displacement steps, default 400) - the FE snap path of the designs (default (8, 0.8, 30), R
+  = 30 mm) at mesh size ``h_mm`` (default 24; strip_along = h / 2, one element across each half
+  strip, w = 1 mm) beside the bar-hinge snap: F_snap, F_min, bistability, the FE's state (0)
+  (branch switching where the symmetric path loses stability, ``docs/shell_fe_snap.md``; 20 target
+  steps, the snap's default arc-length options with at most ``S`` steps, ``allow_partial``); one
+  line per state and per branch switch; the run time of the FE path as a ratio to the 10-minute
+  aim and the peak memory (``ru_maxrss``) as a ratio to 8 GB.  ``--out DIR``: the path as one JSON
+  file per design (the stored paths of the report, ``benchmarks/results/kresling_snap``,
+  :mod:`comparison.studies.fe_snap_paths`); ``--checkpoint-dir DIR``: a checkpoint per design
+  there (an interrupted run resumes, also under ``mpiexec``, with any number of ranks); under
+  ``mpiexec -n 2`` the same, rank 0 printing, the memory summed over the ranks.  ``--progress``:
+  one line per converged state, branch switch and displacement step while the path runs (the arc
+  length's ``verbose``).
 """
 
 from __future__ import annotations
@@ -266,7 +266,7 @@ def main() -> None:
     progress = "--progress" in argv
     argv = [a for a in argv if a not in ("graded", "--progress")]
     options = {}
-    for flag in ("--out", "--checkpoint-dir", "--stroke-factor", "--max-switches"):
+    for flag in ("--out", "--checkpoint-dir", "--stroke-factor", "--max-switches", "--max-steps"):
         if flag in argv:
             i = argv.index(flag)
             options[flag] = argv[i + 1]
@@ -288,6 +288,7 @@ def main() -> None:
         out=options.get("--out"),
         checkpoint_dir=options.get("--checkpoint-dir"),
         max_switches=int(options.get("--max-switches", 40)),
+        max_steps=int(options.get("--max-steps", 400)),
         progress=progress,
     )
 
