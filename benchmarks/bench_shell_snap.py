@@ -117,7 +117,8 @@ def snap(
             resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024.0, op=MPI.SUM
         )
         if out is not None:
-            _store(out, name, d, r, N, lam, L0, stroke_factor, dt, peak)
+            limits = {"max_switches": max_switches, "max_steps": max_steps}
+            _store(out, name, d, r, N, lam, L0, stroke_factor, dt, peak, limits)
         if MPI.COMM_WORLD.rank != 0:
             continue
         u0 = "-" if r.u_state0 is None else f"{r.u_state0 * 1e3:.2f}"
@@ -212,8 +213,10 @@ def extrapolate(levels) -> tuple[float, float, float]:
     return p, f3 - (f2 - f3) / (s2**p - s3**p) * s3**p, f3 - (f2 - f3) / (s2 / s3 - 1.0)
 
 
-def _store(out, name, design, r, N, lam, L0, stroke_factor, wall, peak) -> None:
-    """The path as one JSON file ``out/name.json`` (``comparison.studies.fe_snap_paths``)."""
+def _store(out, name, design, r, N, lam, L0, stroke_factor, wall, peak, limits) -> None:
+    """The path as one JSON file ``out/name.json`` (``comparison.studies.fe_snap_paths``),
+    with the run's ``limits`` (``max_switches``, ``max_steps``), which a recomputation
+    needs to follow the same path as far."""
     import json
     import os
     import pathlib
@@ -227,6 +230,7 @@ def _store(out, name, design, r, N, lam, L0, stroke_factor, wall, peak) -> None:
         design={"N": N, "lam": lam, "L0_mm": L0, "R_mm": R_MM},
         n_steps=N_STEPS,
         stroke_factor=stroke_factor,
+        **limits,
         ranks=MPI.COMM_WORLD.size,
         wall_s=wall,
         peak_memory_GB=peak / 1e9,

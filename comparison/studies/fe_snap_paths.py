@@ -19,6 +19,7 @@ import pathlib
 from collections.abc import Mapping
 
 __all__ = [
+    "DEFAULT_LIMITS",
     "PREFIX_ARC_STEPS",
     "SAME_RUN_RTOL",
     "STORE_DIR",
@@ -27,6 +28,7 @@ __all__ = [
     "scene_kwargs",
     "stored_paths",
     "summary_row",
+    "whole_path_kwargs",
 ]
 
 #: The JSON files of the stored paths behind the tables of ``docs/shell_fe_snap.md``.
@@ -59,6 +61,11 @@ def stored_paths(directory: pathlib.Path | None = None) -> dict:
     return out
 
 
+#: The limits of a stored path's run where its file does not say them (the defaults of
+#: ``kresling_snap_fe`` and of its arc-length options).
+DEFAULT_LIMITS = {"max_switches": 40, "max_steps": 400}
+
+
 def scene_kwargs(stored: Mapping) -> dict:
     """The keyword arguments of ``kresling_snap_fe`` of a stored path's scene (SI): its
     mesh, step settings and ``allow_partial``."""
@@ -84,6 +91,19 @@ def prefix_run(design, stored: Mapping):
 
     arc = replace(default_arc_options(), max_steps=PREFIX_ARC_STEPS)
     return kresling_snap_fe(design, arc=arc, **scene_kwargs(stored))
+
+
+def whole_path_kwargs(stored: Mapping) -> dict:
+    """:func:`scene_kwargs` with the stored run's limits (``max_switches``; ``max_steps``
+    as the arc-length options' ``max_steps``; :data:`DEFAULT_LIMITS` where the file has
+    none): the keyword arguments that recompute the whole stored path."""
+    from dataclasses import replace
+
+    from shell_fe.kresling_snap_nl import default_arc_options
+
+    limits = {k: int(stored.get(k, v)) for k, v in DEFAULT_LIMITS.items()}
+    arc = replace(default_arc_options(), max_steps=limits["max_steps"])
+    return {**scene_kwargs(stored), "arc": arc, "max_switches": limits["max_switches"]}
 
 
 def applies(stored: Mapping, u_mm, F_N) -> dict:

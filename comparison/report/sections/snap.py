@@ -66,10 +66,14 @@ def _state0(u_mm, F_N) -> float | None:
 
 def _fe_payload(design, stored: dict, whole: bool) -> dict:
     from comparison.payloads import fe_snap_payload
-    from comparison.studies.fe_snap_paths import prefix_run, scene_kwargs
+    from comparison.studies.fe_snap_paths import prefix_run, whole_path_kwargs
     from shell_fe.kresling_snap_nl import kresling_snap_fe
 
-    r = kresling_snap_fe(design, **scene_kwargs(stored)) if whole else prefix_run(design, stored)
+    r = (
+        kresling_snap_fe(design, **whole_path_kwargs(stored))
+        if whole
+        else prefix_run(design, stored)
+    )
     return fe_snap_payload(r)
 
 
