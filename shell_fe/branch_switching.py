@@ -301,7 +301,7 @@ def descend_to_stable(
     """
     from petsc4py import PETSc
 
-    from .nonlinear import ROUND_OFF_FACTOR, _StepFailure, factor_with_inertia, ldlt_solver
+    from .nonlinear import _StepFailure, factor_with_inertia, ldlt_solver, round_off_floor
 
     w = problem.w
     start = w.x.array.copy()
@@ -388,7 +388,7 @@ def descend_to_stable(
             b_new, r_new, scale = residual_norms()
             dnorm = alpha * float(dx.norm(inf))
             wnorm = float(w.x.petsc_vec.norm(inf))
-            floor = ROUND_OFF_FACTOR * np.finfo(float).eps * a_norm * wnorm
+            floor = round_off_floor(a_norm, wnorm)
             # accept a lower energy; near the minimum (mu = 0) energy differences are below
             # round-off: a smaller residual is accepted there
             ok = math.isfinite(e_new) and (

@@ -84,6 +84,12 @@ __all__ = [
 ROUND_OFF_FACTOR = 1e3
 
 
+def round_off_floor(a_norm: float, w_norm: float) -> float:
+    """The round-off floor of the internal forces, ``ROUND_OFF_FACTOR eps |K|_inf |w|_inf``
+    [N], from ``|K|_inf`` of the tangent and ``|w|_inf`` of the state."""
+    return ROUND_OFF_FACTOR * np.finfo(float).eps * a_norm * w_norm
+
+
 @dataclass
 class _Prescribed:
     dofs: np.ndarray
@@ -318,7 +324,7 @@ class NonlinearShell:
                 if it >= 3 and rnorm > max(newton.divergence_factor * r_ref, rprev):
                     raise _StepFailure("divergence", it, rnorm)
                 rprev = rnorm
-                floor = ROUND_OFF_FACTOR * np.finfo(float).eps * a_norm * wnorm
+                floor = round_off_floor(a_norm, wnorm)
                 if rnorm <= max(
                     newton.residual_rtol * r_ref, floor
                 ) and dnorm <= newton.increment_rtol * max(wnorm, 1e-300):

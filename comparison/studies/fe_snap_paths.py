@@ -19,7 +19,6 @@ import pathlib
 from collections.abc import Mapping
 
 __all__ = [
-    "DEFAULT_LIMITS",
     "PREFIX_ARC_STEPS",
     "SAME_RUN_RTOL",
     "STORE_DIR",
@@ -61,11 +60,6 @@ def stored_paths(directory: pathlib.Path | None = None) -> dict:
     return out
 
 
-#: The limits of a stored path's run where its file does not say them (the defaults of
-#: ``kresling_snap_fe`` and of its arc-length options).
-DEFAULT_LIMITS = {"max_switches": 40, "max_steps": 400}
-
-
 def scene_kwargs(stored: Mapping) -> dict:
     """The keyword arguments of ``kresling_snap_fe`` of a stored path's scene (SI): its
     mesh, step settings and ``allow_partial``."""
@@ -95,15 +89,22 @@ def prefix_run(design, stored: Mapping):
 
 def whole_path_kwargs(stored: Mapping) -> dict:
     """:func:`scene_kwargs` with the stored run's limits (``max_switches``; ``max_steps``
-    as the arc-length options' ``max_steps``; :data:`DEFAULT_LIMITS` where the file has
-    none): the keyword arguments that recompute the whole stored path."""
+    as the arc-length options' ``max_steps``; where the file has none, the defaults of
+    ``kresling_snap_fe`` and of its arc-length options): the keyword arguments that
+    recompute the whole stored path."""
+    import inspect
     from dataclasses import replace
 
-    from shell_fe.kresling_snap_nl import default_arc_options
+    from shell_fe.kresling_snap_nl import default_arc_options, kresling_snap_fe
 
-    limits = {k: int(stored.get(k, v)) for k, v in DEFAULT_LIMITS.items()}
-    arc = replace(default_arc_options(), max_steps=limits["max_steps"])
-    return {**scene_kwargs(stored), "arc": arc, "max_switches": limits["max_switches"]}
+    arc = default_arc_options()
+    switches = inspect.signature(kresling_snap_fe).parameters["max_switches"].default
+    arc = replace(arc, max_steps=int(stored.get("max_steps", arc.max_steps)))
+    return {
+        **scene_kwargs(stored),
+        "arc": arc,
+        "max_switches": int(stored.get("max_switches", switches)),
+    }
 
 
 def applies(stored: Mapping, u_mm, F_N) -> dict:

@@ -87,13 +87,13 @@ def test_whole_path_kwargs_carry_the_stored_run_limits():
     """A recomputation of a whole stored path gets the limits its run had (a file that
     says none: the defaults, 40 switches and 400 steps); the sixth round's (10, 0.9, 15)
     path needed 60 switches and 410 steps, more than the defaults."""
-    from comparison.studies.fe_snap_paths import DEFAULT_LIMITS, scene_kwargs, whole_path_kwargs
+    from comparison.studies.fe_snap_paths import scene_kwargs, whole_path_kwargs
 
     old = _payload([0, 1], [0, 2], h_mm=48.0, strip_width_mm=1.0, vertex_size_mm=0.0625,
                    n_steps=20, stroke_factor=1.1)  # fmt: skip
     kw = whole_path_kwargs(old)
-    assert kw["max_switches"] == DEFAULT_LIMITS["max_switches"] == 40
-    assert kw["arc"].max_steps == DEFAULT_LIMITS["max_steps"] == 400
+    assert kw["max_switches"] == 40
+    assert kw["arc"].max_steps == 400
     assert {k: v for k, v in kw.items() if k not in ("arc", "max_switches")} == scene_kwargs(old)
     stored = stored_paths()[(10, 0.9, 15.0, 48.0)]
     kw = whole_path_kwargs(stored)

@@ -255,19 +255,29 @@ def test_compiler_options_change_the_forms_by_round_off_only():
 
 
 def test_residual_and_force_norm_is_one_assembly_of_the_same_values():
-    """``residual_and_force_norm``: the residual of :meth:`residual` and the norm of the
-    internal force, bit for bit, at a state off equilibrium with a prescribed value."""
-    from shell_fe import Fix, ShellMaterial, ShellOptions, on_marker
+    """``residual_and_force_norm``: the internal force less ``lambda f_ext`` with the
+    prescribed rows zeroed, and the norm of the internal force, bit for bit against their
+    assembly from :meth:`internal_force`, at a state off equilibrium with a prescribed
+    value."""
+    from dolfinx.fem import petsc as fpetsc
+
+    from shell_fe import Fix, ShellMaterial, ShellOptions, SurfaceLoad, on_marker
     from shell_fe.nonlinear import NonlinearShell
 
     sm = _t_junction()
     fixes = (Fix(on_marker(lambda x: np.isclose(x[1], 0.0)), "u", (0, 1, 2), 0.01),)
-    problem = NonlinearShell.create(sm, ShellMaterial(2e9, 0.3, 1e-3), fixes, (), ShellOptions())
+    loads = (SurfaceLoad((0.0, 0.0, -1.0e3), None),)
+    problem = NonlinearShell.create(sm, ShellMaterial(2e9, 0.3, 1e-3), fixes, loads, ShellOptions())
+    assert problem.f_ext.norm() > 0
     problem.w.x.array[:] = 1e-3 * np.random.default_rng(2).standard_normal(problem.w.x.array.size)
     problem.w.x.scatter_forward()
     b, force_norm = problem.residual_and_force_norm(0.7)
     f = problem.internal_force()
     assert force_norm == float(f.norm())
-    assert np.array_equal(b.getArray(), problem.residual(0.7).getArray())
+    expected = f.copy()
+    expected.axpy(-0.7, problem.f_ext)
+    fpetsc.set_bc(expected, problem.bcs)
+    assert np.array_equal(b.getArray(), expected.getArray())
+    assert np.array_equal(problem.residual(0.7).getArray(), expected.getArray())
     assert np.any(b.getArray() != f.getArray())  # the prescribed rows are zeroed
     problem.destroy()
