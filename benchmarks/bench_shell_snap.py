@@ -84,17 +84,23 @@ def snap(
     checkpoint_dir=None,
     max_switches: int = 40,
     progress: bool = False,
+    grading: float = 0.5,
 ) -> None:
     from dataclasses import replace
 
     from bar_hinge.design import KreslingDesign
     from bar_hinge.snap import axial_snap_through
+    from shell_fe.kresling_scene import DEFAULT_VERTEX_SIZE
     from shell_fe.kresling_snap_nl import default_arc_options, kresling_snap_fe
 
     for N, lam, L0 in designs:
         d = KreslingDesign.from_mm(N, R_MM, L0, lam)
         bh = axial_snap_through(d)
         name = f"N{N}_lam{lam:g}_L0_{L0:g}mm_h{h_mm:g}{'g' if vertex_size else ''}"
+        if vertex_size and vertex_size != DEFAULT_VERTEX_SIZE:
+            name += f"_v{vertex_size * 1e3:g}"
+        if grading != 0.5:
+            name += f"_r{grading:g}"
         t0 = time.perf_counter()
         r = kresling_snap_fe(
             d,
@@ -103,6 +109,7 @@ def snap(
             strip_along=0.5 * h_mm * 1e-3,
             n_steps=N_STEPS,
             vertex_size=vertex_size,
+            grading=grading,
             stroke_factor=stroke_factor,
             arc=replace(default_arc_options(), max_steps=max_steps, verbose=progress),
             allow_partial=True,
@@ -160,7 +167,7 @@ def snap(
             )
 
 
-def fsnap_study(strip_alongs_mm, vertex_size_mm=None) -> None:
+def fsnap_study(strip_alongs_mm, vertex_size_mm=None, grading=0.5) -> None:
     """F_snap of (8, 0.8, 30) on graded meshes of the given ``strip_along`` [mm]:
     displacement control to 0.4 of the stroke in 16 steps (the parabola vertex through the
     three states around the first maximum), one Markdown row per mesh; with three levels
@@ -171,19 +178,20 @@ def fsnap_study(strip_alongs_mm, vertex_size_mm=None) -> None:
 
     d = KreslingDesign.from_mm(8, R_MM, 30.0, 0.8)
     vs = "auto" if vertex_size_mm is None else vertex_size_mm * 1e-3
-    print("| strip_along [mm] | vertex size [mm] | DOFs | F_snap [N] | u at F_snap [mm] "
-          "| iterations | cut-backs | time [s] |")  # fmt: skip
-    print("|---|---|---|---|---|---|---|---|")
+    print("| strip_along [mm] | vertex size [mm] | grading | DOFs | F_snap [N] "
+          "| u at F_snap [mm] | iterations | cut-backs | time [s] |")  # fmt: skip
+    print("|---|---|---|---|---|---|---|---|---|")
     levels = []
     for sa in strip_alongs_mm:
         t0 = time.perf_counter()
         # h is inert on graded meshes (the strips and the vertex grading set every size)
         r = kresling_snap_fe(d, method="displacement", stroke_factor=0.4, n_steps=16,
-                             h=48e-3, strip_along=sa * 1e-3, vertex_size=vs)  # fmt: skip
+                             h=48e-3, strip_along=sa * 1e-3, vertex_size=vs,
+                             grading=grading)  # fmt: skip
         dt = time.perf_counter() - t0
         levels.append((sa, r.F_snap))
         print(
-            f"| {sa:g} | {r.vertex_size * 1e3:g} | {r.n_dofs} | {r.F_snap:.5f} | "
+            f"| {sa:g} | {r.vertex_size * 1e3:g} | {grading:g} | {r.n_dofs} | {r.F_snap:.5f} | "
             f"{r.u_snap * 1e3:.2f} | {r.newton_iterations} | {r.cutbacks} | {dt:.1f} |",
             flush=True,
         )
@@ -259,18 +267,21 @@ def main() -> None:
         return
     if argv[0] == "fsnap":
         rest = argv[1:]
-        vertex = None
-        if "--vertex-size" in rest:
-            i = rest.index("--vertex-size")
-            vertex = float(rest[i + 1])
-            del rest[i : i + 2]
-        fsnap_study([float(a) for a in rest] or [24.0, 16.0, 12.0, 8.0, 6.0], vertex)
+        flags = {}
+        for flag in ("--vertex-size", "--grading"):
+            if flag in rest:
+                i = rest.index(flag)
+                flags[flag] = float(rest[i + 1])
+                del rest[i : i + 2]
+        fsnap_study([float(a) for a in rest] or [24.0, 16.0, 12.0, 8.0, 6.0],
+                    flags.get("--vertex-size"), flags.get("--grading", 0.5))  # fmt: skip
         return
     graded = "graded" in argv
     progress = "--progress" in argv
     argv = [a for a in argv if a not in ("graded", "--progress")]
     options = {}
-    for flag in ("--out", "--checkpoint-dir", "--stroke-factor", "--max-switches", "--max-steps"):
+    for flag in ("--out", "--checkpoint-dir", "--stroke-factor", "--max-switches", "--max-steps",
+                 "--grading", "--vertex-size"):  # fmt: skip
         if flag in argv:
             i = argv.index(flag)
             options[flag] = argv[i + 1]
@@ -284,10 +295,14 @@ def main() -> None:
     )
     from shell_fe.kresling_scene import DEFAULT_VERTEX_SIZE
 
+    vertex = DEFAULT_VERTEX_SIZE
+    if "--vertex-size" in options:
+        vertex = float(options["--vertex-size"]) * 1e-3
     snap(
         h,
         designs,
-        vertex_size=DEFAULT_VERTEX_SIZE if graded else None,
+        vertex_size=vertex if graded else None,
+        grading=float(options.get("--grading", 0.5)),
         stroke_factor=float(options.get("--stroke-factor", 1.1)),
         out=options.get("--out"),
         checkpoint_dir=options.get("--checkpoint-dir"),

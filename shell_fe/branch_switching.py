@@ -301,7 +301,7 @@ def descend_to_stable(
     """
     from petsc4py import PETSc
 
-    from .nonlinear import _StepFailure, factor_with_inertia, ldlt_solver, round_off_floor
+    from .nonlinear import _StepFailure, factor_with_inertia, round_off_floor
 
     w = problem.w
     start = w.x.array.copy()
@@ -325,7 +325,7 @@ def descend_to_stable(
     e_cur, sign = min(trial)
     w.x.array[:] = start + sign * (amplitude / rms) * mode
     w.x.scatter_forward()
-    ksp = ldlt_solver(problem.shell_mesh.mesh.comm)
+    ksp = problem.shifted_solver()  # its analysis kept from the last descent
     inf = PETSc.NormType.NORM_INFINITY
     if not (math.isfinite(mu_start) and mu_start >= 0):
         raise ValueError(f"descend_to_stable: mu_start must be >= 0, got {mu_start}")
@@ -428,13 +428,12 @@ def descend_to_stable(
     except _StepFailure:
         converged = False
     finally:
-        ksp.destroy()
         dx.destroy()
         _drop(diag, abs_diag)
-        # the MUMPS factor of this solver, released by Python only: in parallel petsc4py
-        # defers its destruction to this collective call (measured on two ranks before it
-        # was made: 2-6 MB per call on 7.5k DOFs; 9.78 GB summed over the ranks at the
-        # peak of a whole 32k-DOF path)
+        # the PETSc objects released by Python only: in parallel petsc4py defers their
+        # destruction to this collective call (measured on two ranks before it was made,
+        # when every descent had a solver of its own: 2-6 MB per call on 7.5k DOFs;
+        # 9.78 GB summed over the ranks at the peak of a whole 32k-DOF path)
         PETSc.garbage_cleanup(problem.shell_mesh.mesh.comm)
     if not converged:
         w.x.array[:] = start

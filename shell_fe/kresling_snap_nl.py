@@ -59,6 +59,16 @@ CONTINUATIONS = ("displacement", "arc-length")
 #: Iterations of one displacement step of the continuation before it is refused (its
 #: size halved); a step at the smallest size may take a whole energy descent (a jump).
 STEP_ITERATIONS = 30
+#: Iterations of the descent of a step of the smallest size that goes on as the jump.
+JUMP_ITERATIONS = 1000
+#: After a refused displacement step the next one is of the smallest size (True), not
+#: half as long (False, before the seventh round).  Where a stable state is near, the
+#: descent's Newton finds it in 2-7 iterations (111 of the 136 stable steps of the
+#: (8, 0.8, 30) path on the 2 % mesh), so a refused step has mostly stepped over a fold
+#: of the followed branch, and halving it steps over the fold again and again: in that
+#: path 60 of the 77 refused steps were longer than the smallest, 45 followed by another
+#: refusal (``docs/shell_fe_snap.md``, "Run time, seventh round").
+REFUSED_TO_SMALLEST = True
 
 
 def default_arc_options():
@@ -296,9 +306,13 @@ class _DisplacementSteps:
     energy line search) from the secant predictor (the last step's increment, scaled),
     the tangent predictor after a jump; a stable state ends a step.  The step size grows
     (x 1.5, up to ``du_max``, half the target step ``stroke / n_steps``) after a step of
-    at most 8 iterations and halves after one of more than 20; a step that does not
-    reach a stable state in :data:`STEP_ITERATIONS` iterations is refused and halved, and
-    at ``du_min`` the caller makes the jump (the whole descent, :func:`_switch_branch`)."""
+    at most 8 iterations and halves after one of more than 20; a step longer than
+    ``du_min`` that does not reach a stable state in :data:`STEP_ITERATIONS` iterations is
+    refused and the next one is ``du_min`` (:data:`REFUSED_TO_SMALLEST`).  A step of
+    ``du_min`` is the jump where it needs more: its descent goes on to a stable state
+    (``allow_jump``; the outcome carries the descent, and the caller records the jump);
+    if it finds none, the step is refused and the caller makes the jump from there
+    (:func:`_switch_branch`: the tangent predictor, then the eigenvector perturbation)."""
 
     def __init__(self, problem, lam, previous, *, u_first, u_max, du_max, du_min, du,
                  verbose=False):  # fmt: skip
@@ -319,13 +333,22 @@ class _DisplacementSteps:
         self.lam = lam_to
         self._prev = None
 
-    def step(self) -> dict:
+    @property
+    def at_smallest(self) -> bool:
+        """Whether the next step is one of ``du_min``."""
+        return self.du <= self.du_min * (1 + 1e-9)
+
+    def step(self, allow_jump: bool = False) -> dict:
         """One step: ``{"kind": "state" | "refused", "iterations", "jump", "lam_to", "why"}``;
-        on ``"state"`` the problem holds the new stable state."""
+        on ``"state"`` the problem holds the new stable state; with ``"jump": True`` there
+        (a step of ``du_min`` with ``allow_jump`` whose descent needed more than
+        :data:`STEP_ITERATIONS` iterations) also ``"descent"``, its
+        :class:`shell_fe.branch_switching.DescentResult`."""
         from .branch_switching import descend_to_stable
 
         prob = self.problem
         w = prob.w
+        at_min = self.at_smallest
         lam_to = min(self.lam + self.du / self.u_first, self.u_max / self.u_first)
         saved = w.x.array.copy()
         if self._prev is not None:
@@ -341,17 +364,28 @@ class _DisplacementSteps:
             np.zeros_like(saved),
             0.0,
             mu_start=0.0,
-            max_iterations=STEP_ITERATIONS,
+            max_iterations=JUMP_ITERATIONS if at_min and allow_jump else STEP_ITERATIONS,
             verbose=self.verbose,
         )
+        jump = res.converged and res.iterations > STEP_ITERATIONS
         if self.verbose and prob.shell_mesh.mesh.comm.rank == 0:
             print(
                 f"displacement step {self.du * 1e3:.4g} mm to u = "
                 f"{lam_to * self.u_first * 1e3:.4f} mm: "
-                f"{'stable state' if res.converged else 'refused'} after {res.iterations} "
-                f"iterations ({res.chord_iterations} with an earlier factorization)",
+                f"{'jump' if jump else 'stable state' if res.converged else 'refused'} "
+                f"after {res.iterations} iterations ({res.chord_iterations} with an earlier "
+                "factorization)",
                 flush=True,
             )
+        why = (
+            f"a displacement step of {self.du * 1e3:.3g} mm found no stable state in "
+            f"{STEP_ITERATIONS} iterations"
+        )
+        if jump:
+            self._prev = None  # after a jump: the tangent predictor, the step kept
+            self.lam = lam_to
+            return {"kind": "state", "iterations": res.iterations, "jump": True,
+                    "lam_to": lam_to, "why": why, "descent": res}  # fmt: skip
         if res.converged:
             self._prev = (w.x.array - saved, lam_to - self.lam)
             self.lam = lam_to
@@ -362,13 +396,8 @@ class _DisplacementSteps:
             return {"kind": "state", "iterations": res.iterations, "jump": False}
         w.x.array[:] = saved
         w.x.scatter_forward()
-        at_min = self.du <= self.du_min * (1 + 1e-9)
-        why = (
-            f"a displacement step of {self.du * 1e3:.3g} mm found no stable state in "
-            f"{STEP_ITERATIONS} iterations"
-        )
         if not at_min:
-            self.du = max(self.du_min, 0.5 * self.du)
+            self.du = self.du_min if REFUSED_TO_SMALLEST else max(self.du_min, 0.5 * self.du)
         return {
             "kind": "refused",
             "iterations": res.iterations,
@@ -401,6 +430,7 @@ def snap_scene(
     min_elements_across: int = 1,
     strip_along: float | None = None,
     vertex_size: float | None = None,
+    grading: float = 0.5,
     membrane: str = "bar",
     comm=None,
 ):
@@ -441,6 +471,7 @@ def snap_scene(
                 min_elements_across=min_elements_across,
                 strip_along=strip_along,
                 vertex_size=vertex_size,
+                grading=grading,
             ),
         )
         if membrane == "bar":
@@ -547,6 +578,7 @@ def kresling_snap_fe(
     min_elements_across: int = 1,
     strip_along: float | None = 12e-3,
     vertex_size: float | str | None = "auto",
+    grading: float = 0.5,
     membrane: str = "bar",
     options=None,
     newton=None,
@@ -588,9 +620,10 @@ def kresling_snap_fe(
         In (0, 2].
     n_steps : int
         In [4, 1000].
-    h, strip_width, strip_along, vertex_size, min_elements_across : mesh (m, as the bend;
-        ``vertex_size="auto"``: graded to ``DEFAULT_VERTEX_SIZE`` at the ring vertices
-        when ``strip_along`` is given, as the FE bend).
+    h, strip_width, strip_along, vertex_size, min_elements_across, grading : mesh (m, as
+        the bend; ``vertex_size="auto"``: graded to ``DEFAULT_VERTEX_SIZE`` at the ring
+        vertices when ``strip_along`` is given, as the FE bend; ``grading`` [-] the growth
+        of the plate element size per unit distance, :class:`meshes.surface.MeshOptions`).
     branch_switching : bool
         Where the followed branch loses stability (a negative pivot) or the arc length
         fails at its smallest arc length, go on from the stable state at the same
@@ -675,6 +708,7 @@ def kresling_snap_fe(
         "min_elements_across": min_elements_across,
         "strip_along": strip_along,
         "vertex_size": vertex_size,
+        "grading": grading,
         "membrane": membrane,
     }
     sm, materials, bar_membrane, fixes, _load, centre, km, n_vertices, tags = snap_scene(
@@ -747,7 +781,9 @@ def kresling_snap_fe(
                 method=method,
                 stroke_factor=stroke_factor,
                 n_steps=n_steps,
-                **scene_settings,
+                # the mesh is fingerprinted itself; grading joined the settings later,
+                # and leaving it out keeps the checkpoints written before valid
+                **{k: v for k, v in scene_settings.items() if k != "grading"},
                 options=options,
                 newton=newton,
                 arc=replace(arc or default_arc_options(), max_steps=1, verbose=False),
@@ -999,9 +1035,33 @@ def kresling_snap_fe(
                     if arc_steps + track.get("disp_steps", 0) >= arc.max_steps:
                         ending = f"ended after {arc.max_steps} steps"
                         break
-                    outcome = state.step()
+                    allow_jump = len(switches) < max_switches
+                    if allow_jump and state.at_smallest:
+                        before = (shortening(problem), force_of(problem))
+                    outcome = state.step(allow_jump)
                     iterations += outcome["iterations"]
-                    if outcome["kind"] == "refused":
+                    if outcome["jump"] and outcome["kind"] == "state":
+                        # the smallest step's own descent went on to a distant stable
+                        # state: the jump (recorded as _switch_branch records one)
+                        res = outcome["descent"]
+                        switches.append({
+                            "u_mm": 1e3 * before[0],
+                            "F_before_N": before[1],
+                            "negative_pivots_before": 0,
+                            "amplitude_mm": 0.0,
+                            "after_failure": outcome["why"],
+                            "unperturbed": True,
+                            "converged": True,
+                            "iterations": res.iterations,
+                            "sign": res.sign,
+                            "energy_before_J": res.energy_start,
+                            "energy_after_J": res.energy_end,
+                            "reason": "",
+                            "negative_pivots": 0,
+                            "F_after_N": force_of(problem),
+                            "u_after_mm": 1e3 * shortening(problem),
+                        })  # fmt: skip
+                    elif outcome["kind"] == "refused":
                         cutbacks += 1
                         if not outcome["jump"]:
                             continue

@@ -116,6 +116,7 @@ class NonlinearShell:
     f_ext: object
     n_dofs: int
     _ksp: object = field(default=None, repr=False)
+    _shifted_ksp: object = field(default=None, repr=False)
     _A: object = field(default=None, repr=False)
     _lift: object = field(default=None, repr=False)
     _last_negative_pivots: int = field(default=-1, repr=False)
@@ -274,6 +275,18 @@ class NonlinearShell:
         if why is not None:
             raise _StepFailure(why)
         return self._ksp, negative
+
+    def shifted_solver(self):
+        """A second MUMPS LDL^T solver (:func:`ldlt_solver`), kept for the life of the
+        problem, for matrices with the tangent's pattern whose factorization must not
+        replace the one in the problem's own solver (the shifted tangents of
+        :func:`shell_fe.branch_switching.descend_to_stable`).  Kept, it keeps MUMPS's
+        symbolic analysis (the ordering of the pattern) from one factorization to the
+        next; a new solver repeats it (graded h = 32 mm, 50835 DOFs, two ranks: 0.25-0.32 s
+        for the first factorization of a new solver, 0.09-0.12 s for the next ones)."""
+        if self._shifted_ksp is None:
+            self._shifted_ksp = ldlt_solver(self.shell_mesh.mesh.comm)
+        return self._shifted_ksp
 
     def negative_pivots(self) -> int:
         """Negative pivots of the tangent at the current state (0: stable)."""
@@ -542,10 +555,10 @@ class NonlinearShell:
 
     def destroy(self) -> None:
         """Free the PETSc objects."""
-        for obj in (self._ksp, self._A, self.f_ext):
+        for obj in (self._ksp, self._shifted_ksp, self._A, self.f_ext):
             if obj is not None:
                 obj.destroy()
-        self._ksp = self._A = self._lift = None
+        self._ksp = self._shifted_ksp = self._A = self._lift = None
 
 
 def ldlt_solver(comm):

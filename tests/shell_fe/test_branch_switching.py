@@ -82,6 +82,34 @@ def test_descent_reaches_the_buckled_stable_state():
     prob.destroy()
 
 
+def test_descents_share_one_shifted_solver_and_compute_the_same_states():
+    """The descents of a problem factorize in its :meth:`NonlinearShell.shifted_solver`,
+    kept from one descent to the next (MUMPS's analysis done once); the same descent again,
+    and once more with a new solver, gives the same state bit for bit."""
+    from shell_fe.branch_switching import descend_to_stable, lowest_eigenpairs
+
+    prob = _strip(2.5)
+    eig = lowest_eigenpairs(prob, 2)
+    start = prob.w.x.array.copy()
+    states, results = [], []
+    for k in range(3):
+        if k == 2:  # a new solver: its own analysis
+            prob._shifted_ksp.destroy()
+            prob._shifted_ksp = None
+        prob.w.x.array[:] = start
+        prob.w.x.scatter_forward()
+        solver = prob.shifted_solver()
+        results.append(descend_to_stable(prob, 1.0, eig.vectors[0], 0.01 * L))
+        assert prob.shifted_solver() is solver
+        states.append(prob.w.x.array.copy())
+    assert all(r.converged for r in results)
+    assert len({r.iterations for r in results}) == 1
+    np.testing.assert_array_equal(states[1], states[0])
+    np.testing.assert_array_equal(states[2], states[0])
+    prob.destroy()
+    assert prob._shifted_ksp is None
+
+
 def test_chord_steps_reach_the_same_stable_state(monkeypatch):
     """The descent with chord iterations (the last factorization reused after a full step,
     ``CHORD_STEPS``) and without reaches the same buckled state: force and amplitude to
