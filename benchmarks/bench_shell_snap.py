@@ -5,14 +5,17 @@ Run (serial; ``OMP_NUM_THREADS=1``):
 * ``PYTHONPATH=. python benchmarks/bench_shell_snap.py roof [n ...]`` - the hinged roof
   (Sze et al. 2004, section 3.6) on ``n x n`` full-panel meshes (default 8 16 24), both
   thicknesses: the first limit point against the published one, one Markdown row each.
-* ``PYTHONPATH=. python benchmarks/bench_shell_snap.py fsnap [--vertex-size MM]
+* ``PYTHONPATH=. python benchmarks/bench_shell_snap.py fsnap [--vertex-size MM] [--grading G]
   [strip_along_mm ...]`` - the F_snap mesh study of (8, 0.8, 30) on graded meshes
-  (default strip_along 24 16 12 8 6 mm, the vertex size ``DEFAULT_VERTEX_SIZE``):
+  (default strip_along 24 16 12 8 6 mm, the vertex size ``DEFAULT_VERTEX_SIZE``, the plate
+  grading ``G`` of ``meshes.surface.MeshOptions``, default 0.5):
   displacement control to 0.4 of the stroke in 16 steps, one row per mesh, the fitted
   order and the extrapolated F_snap with each level's error estimate.
 * ``PYTHONPATH=. python benchmarks/bench_shell_snap.py snap [graded] [h_mm] [N lam L0 ...] [--out
   DIR] [--checkpoint-dir DIR] [--stroke-factor F] [--max-switches M] [--max-steps S]
-  [--progress]`` (``graded``: the meshes graded to ``DEFAULT_VERTEX_SIZE`` at the ring vertices;
+  [--vertex-size MM] [--grading G] [--progress]`` (``graded``: the meshes graded to
+  ``DEFAULT_VERTEX_SIZE`` (or ``MM``) at the ring vertices, the plates at rate ``G``
+  (default 0.5), a file name with ``_vMM`` / ``_rG`` where they are not the defaults;
   ``M`` the largest number of branch switches, default 40; ``S`` the largest number of arc-length
   and displacement steps, default 400) - the FE snap path of the designs (default (8, 0.8, 30), R
   = 30 mm) at mesh size ``h_mm`` (default 24; strip_along = h / 2, one element across each half
