@@ -56,8 +56,9 @@ TURN_STEPS = 3
 METHODS = ("arc-length", "displacement")
 #: How the arc-length method goes on after its first branch switch.
 CONTINUATIONS = ("displacement", "arc-length")
-#: Iterations of one displacement step of the continuation before it is refused (its
-#: size halved); a step at the smallest size may take a whole energy descent (a jump).
+#: Iterations of one displacement step of the continuation before it is refused (the
+#: next step is of the smallest size); a step of the smallest size may take a whole
+#: energy descent (a jump, :data:`JUMP_ITERATIONS`).
 STEP_ITERATIONS = 30
 #: Iterations of the descent of a step of the smallest size that goes on as the jump.
 JUMP_ITERATIONS = 1000
