@@ -258,6 +258,17 @@ def _store(out, name, design, r, N, lam, L0, stroke_factor, wall, peak, limits) 
         (folder / f"{name}.json").write_text(json.dumps(payload) + "\n")
 
 
+def _pop_flags(args: list, names) -> dict:
+    """The values of the ``--flag VALUE`` pairs of ``names`` in ``args``, removed from it."""
+    found = {}
+    for flag in names:
+        if flag in args:
+            i = args.index(flag)
+            found[flag] = args[i + 1]
+            del args[i : i + 2]
+    return found
+
+
 def main() -> None:
     argv = sys.argv[1:]
     if not argv or argv[0] not in ("roof", "snap", "fsnap"):
@@ -270,25 +281,17 @@ def main() -> None:
         return
     if argv[0] == "fsnap":
         rest = argv[1:]
-        flags = {}
-        for flag in ("--vertex-size", "--grading"):
-            if flag in rest:
-                i = rest.index(flag)
-                flags[flag] = float(rest[i + 1])
-                del rest[i : i + 2]
+        flags = _pop_flags(rest, ("--vertex-size", "--grading"))
+        vertex = flags.get("--vertex-size")
         fsnap_study([float(a) for a in rest] or [24.0, 16.0, 12.0, 8.0, 6.0],
-                    flags.get("--vertex-size"), flags.get("--grading", 0.5))  # fmt: skip
+                    None if vertex is None else float(vertex),
+                    float(flags.get("--grading", 0.5)))  # fmt: skip
         return
     graded = "graded" in argv
     progress = "--progress" in argv
     argv = [a for a in argv if a not in ("graded", "--progress")]
-    options = {}
-    for flag in ("--out", "--checkpoint-dir", "--stroke-factor", "--max-switches", "--max-steps",
-                 "--grading", "--vertex-size"):  # fmt: skip
-        if flag in argv:
-            i = argv.index(flag)
-            options[flag] = argv[i + 1]
-            del argv[i : i + 2]
+    options = _pop_flags(argv, ("--out", "--checkpoint-dir", "--stroke-factor", "--max-switches",
+                                "--max-steps", "--grading", "--vertex-size"))  # fmt: skip
     h = float(argv[1]) if len(argv) > 1 else 24.0
     rest = argv[2:]
     designs = (

@@ -62,14 +62,6 @@ CONTINUATIONS = ("displacement", "arc-length")
 STEP_ITERATIONS = 30
 #: Iterations of the descent of a step of the smallest size that goes on as the jump.
 JUMP_ITERATIONS = 1000
-#: After a refused displacement step the next one is of the smallest size (True), not
-#: half as long (False, before the seventh round).  Where a stable state is near, the
-#: descent's Newton finds it in 2-7 iterations (111 of the 136 stable steps of the
-#: (8, 0.8, 30) path on the 2 % mesh), so a refused step has mostly stepped over a fold
-#: of the followed branch, and halving it steps over the fold again and again: in that
-#: path 60 of the 77 refused steps were longer than the smallest, 45 followed by another
-#: refusal (``docs/shell_fe_snap.md``, "Run time, seventh round").
-REFUSED_TO_SMALLEST = True
 
 
 def default_arc_options():
@@ -193,6 +185,35 @@ class FESnapResult:
     switches: tuple = ()
 
 
+def _switch_record(u: float, force: float, neg: int, amplitude: float, failure) -> dict:
+    """The start of a switch record: the state before it (shortening ``u`` [m], force
+    [N], negative pivots), the perturbation amplitude [m] and the failure it follows."""
+    return {
+        "u_mm": 1e3 * u,
+        "F_before_N": force,
+        "negative_pivots_before": int(neg),
+        "amplitude_mm": 1e3 * amplitude,
+        "after_failure": failure,
+    }
+
+
+def _record_landing(record, res, neg_after: int, problem, shortening, force_of) -> dict:
+    """``record`` completed by the converged descent ``res`` that ended the switch at the
+    state of ``problem`` (``neg_after`` negative pivots there)."""
+    record.update(
+        converged=True,
+        iterations=res.iterations,
+        sign=res.sign,
+        energy_before_J=res.energy_start,
+        energy_after_J=res.energy_end,
+        reason="",
+        negative_pivots=int(neg_after),
+        F_after_N=force_of(problem),
+        u_after_mm=1e3 * shortening(problem),
+    )
+    return record
+
+
 def _switch_branch(
     problem, lam, lam_to, neg, amplitude, shortening, force_of, failure=None, verbose=False
 ) -> dict:
@@ -208,14 +229,7 @@ def _switch_branch(
     with their units); on failure the state is left at ``lam``."""
     from .branch_switching import descend_to_stable, lowest_eigenpairs
 
-    u_c, F_c = shortening(problem), force_of(problem)
-    record = {
-        "u_mm": 1e3 * u_c,
-        "F_before_N": F_c,
-        "negative_pivots_before": int(neg),
-        "amplitude_mm": 1e3 * amplitude,
-        "after_failure": failure,
-    }
+    record = _switch_record(shortening(problem), force_of(problem), neg, amplitude, failure)
 
     def eigenpairs():
         # the eigenpairs at lam (the state of the call), nearest 0; None (the record says
@@ -281,23 +295,17 @@ def _switch_branch(
     if not res.converged:
         problem.w.x.array[:] = saved
         problem.w.x.scatter_forward()
-    record.update(
-        converged=res.converged,
-        iterations=res.iterations,
-        sign=res.sign,
-        energy_before_J=res.energy_start,
-        energy_after_J=res.energy_end,
-    )
-    if not res.converged:
-        record.update(reason="the energy descent did not converge", negative_pivots=neg)
+        record.update(
+            converged=False,
+            iterations=res.iterations,
+            sign=res.sign,
+            energy_before_J=res.energy_start,
+            energy_after_J=res.energy_end,
+            reason="the energy descent did not converge",
+            negative_pivots=neg,
+        )
         return record
-    record.update(
-        reason="",
-        negative_pivots=int(problem.negative_pivots()),
-        F_after_N=force_of(problem),
-        u_after_mm=1e3 * shortening(problem),
-    )
-    return record
+    return _record_landing(record, res, problem.negative_pivots(), problem, shortening, force_of)
 
 
 class _DisplacementSteps:
@@ -309,7 +317,10 @@ class _DisplacementSteps:
     (x 1.5, up to ``du_max``, half the target step ``stroke / n_steps``) after a step of
     at most 8 iterations and halves after one of more than 20; a step longer than
     ``du_min`` that does not reach a stable state in :data:`STEP_ITERATIONS` iterations is
-    refused and the next one is ``du_min`` (:data:`REFUSED_TO_SMALLEST`).  A step of
+    refused and the next one is ``du_min`` (not half as long, as before the seventh round:
+    where a stable state is near, Newton finds it in 2-7 iterations, so a refused step
+    has mostly stepped over a fold of the followed branch, and halving it steps over the
+    fold again; ``docs/shell_fe_snap.md``, "Run time, seventh round").  A step of
     ``du_min`` is the jump where it needs more: its descent goes on to a stable state
     (``allow_jump``; the outcome carries the descent, and the caller records the jump);
     if it finds none, the step is refused and the caller makes the jump from there
@@ -397,8 +408,7 @@ class _DisplacementSteps:
             return {"kind": "state", "iterations": res.iterations, "jump": False}
         w.x.array[:] = saved
         w.x.scatter_forward()
-        if not at_min:
-            self.du = self.du_min if REFUSED_TO_SMALLEST else max(self.du_min, 0.5 * self.du)
+        self.du = self.du_min
         return {
             "kind": "refused",
             "iterations": res.iterations,
@@ -782,9 +792,7 @@ def kresling_snap_fe(
                 method=method,
                 stroke_factor=stroke_factor,
                 n_steps=n_steps,
-                # the mesh is fingerprinted itself; grading joined the settings later,
-                # and leaving it out keeps the checkpoints written before valid
-                **{k: v for k, v in scene_settings.items() if k != "grading"},
+                **scene_settings,
                 options=options,
                 newton=newton,
                 arc=replace(arc or default_arc_options(), max_steps=1, verbose=False),
@@ -1043,25 +1051,13 @@ def kresling_snap_fe(
                     iterations += outcome["iterations"]
                     if outcome["jump"] and outcome["kind"] == "state":
                         # the smallest step's own descent went on to a distant stable
-                        # state: the jump (recorded as _switch_branch records one)
+                        # state: the jump, recorded as _switch_branch records one
+                        record = _switch_record(*before, 0, 0.0, outcome["why"])
+                        record["unperturbed"] = True
                         res = outcome["descent"]
-                        switches.append({
-                            "u_mm": 1e3 * before[0],
-                            "F_before_N": before[1],
-                            "negative_pivots_before": 0,
-                            "amplitude_mm": 0.0,
-                            "after_failure": outcome["why"],
-                            "unperturbed": True,
-                            "converged": True,
-                            "iterations": res.iterations,
-                            "sign": res.sign,
-                            "energy_before_J": res.energy_start,
-                            "energy_after_J": res.energy_end,
-                            "reason": "",
-                            "negative_pivots": 0,
-                            "F_after_N": force_of(problem),
-                            "u_after_mm": 1e3 * shortening(problem),
-                        })  # fmt: skip
+                        switches.append(_record_landing(
+                            record, res, res.negative_pivots, problem, shortening, force_of
+                        ))  # fmt: skip
                     elif outcome["kind"] == "refused":
                         cutbacks += 1
                         if not outcome["jump"]:

@@ -282,7 +282,7 @@ class NonlinearShell:
         replace the one in the problem's own solver (the shifted tangents of
         :func:`shell_fe.branch_switching.descend_to_stable`).  Kept, it keeps MUMPS's
         symbolic analysis (the ordering of the pattern) from one factorization to the
-        next; a new solver repeats it (graded h = 32 mm, 50835 DOFs, two ranks: 0.25-0.32 s
+        next; a new solver repeats it (graded h = 32 mm, 50835 DOFs, two ranks: 0.23-0.33 s
         for the first factorization of a new solver, 0.09-0.12 s for the next ones)."""
         if self._shifted_ksp is None:
             self._shifted_ksp = ldlt_solver(self.shell_mesh.mesh.comm)

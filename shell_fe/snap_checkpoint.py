@@ -30,7 +30,7 @@ __all__ = ["CHECKPOINT_VERSION", "CellTable", "fingerprint", "read", "write"]
 #: Version of the checkpoint layout (part of the fingerprint).  5: state vectors as
 #: tables over the input cells (4 and before: the serial dof order).  6: the same layout;
 #: the continuation's rule after a refused displacement step changed (the seventh round,
-#: ``kresling_snap_nl.REFUSED_TO_SMALLEST``), and a path resumed from a checkpoint of the
+#: ``kresling_snap_nl._DisplacementSteps``), and a path resumed from a checkpoint of the
 #: earlier rule would be neither that rule's path nor this one's.
 CHECKPOINT_VERSION = 6
 

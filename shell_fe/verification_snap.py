@@ -28,7 +28,7 @@ from .model import ShellOptions
 from .spec import Fix, PointLoad, at_point, on_marker
 from .verification import grid_mesh
 
-__all__ = ["ROOF_REFERENCE", "RoofResult", "hinged_roof", "roof_problem"]
+__all__ = ["ROOF_REFERENCE", "RoofResult", "hinged_roof"]
 
 #: Sze et al. (2004), the first limit point of the hinged roof paths (isotropic):
 #: ``t -> (P_lim / P_max, -W_C at P_lim)``, ``P_max = 3000``.  Transcribed from its
@@ -112,10 +112,34 @@ def hinged_roof(
     """
     from dataclasses import replace
 
+    from .nonlinear import NonlinearShell
     from .path_following import ArcLengthOptions, solve_arc_length
 
-    problem, centre = roof_problem(
-        nx, nphi, thickness, w_max=w_max, options=options, control=control, comm=comm
+    if nx < 2 or nphi < 2 or nx % 2 or nphi % 2:
+        raise ValueError(f"nx and nphi must be even and >= 2, got {nx}, {nphi}")
+    if thickness not in ROOF_REFERENCE:
+        raise ValueError(f"thickness must be one of {sorted(ROOF_REFERENCE)}, got {thickness}")
+    R, Lh, th = ROOF_R, ROOF_HALF_LENGTH, ROOF_THETA
+    x = np.linspace(0.0, 2 * Lh, nx + 1)
+    phi = np.linspace(-th, th, nphi + 1)
+    X, PH = np.meshgrid(x, phi, indexing="ij")
+    pts = np.stack([X, R * np.sin(PH), R * np.cos(PH) - R], axis=-1)
+    sm = grid_mesh(pts, comm=comm)
+    y_edge = R * math.sin(th)
+
+    def hinged(xx):
+        return np.abs(np.abs(xx[1]) - y_edge) <= 1e-9 * R
+
+    centre = (Lh, 0.0, 0.0)
+    if control not in ("load", "displacement"):
+        raise ValueError(f"control must be 'load' or 'displacement', got {control!r}")
+    fixes = [Fix(on_marker(hinged), "u")]
+    loads = [PointLoad(centre, (0.0, 0.0, -1.0))]
+    if control == "displacement":
+        fixes.append(Fix(at_point(centre, 1e-9 * R), "u", (2,), -w_max))
+        loads = []
+    problem = NonlinearShell.create(
+        sm, ShellMaterial(ROOF_E, ROOF_NU, thickness), fixes, loads, options
     )
     arc = replace(
         arc or ArcLengthOptions(1.0), arc_length=arc_length or w_max / 60, max_steps=max_steps
@@ -157,52 +181,6 @@ def hinged_roof(
         cutbacks=path.cutbacks,
         runtime=path.runtime,
     )
-
-
-def roof_problem(
-    nx: int,
-    nphi: int,
-    thickness: float = 12.7,
-    *,
-    w_max: float = 30.0,
-    options: ShellOptions | None = None,
-    control: str = "load",
-    comm=None,
-):
-    """The :class:`shell_fe.nonlinear.NonlinearShell` of :func:`hinged_roof` and the
-    centre of the panel: ``(problem, centre)``.  ``control="load"``: the unit point load
-    at the centre (toward the axis); ``"displacement"``: the central deflection
-    prescribed, ``lambda w_max`` toward the axis, no load (``P`` is then
-    ``-problem.reactions()[-1]``)."""
-    from .nonlinear import NonlinearShell
-
-    if nx < 2 or nphi < 2 or nx % 2 or nphi % 2:
-        raise ValueError(f"nx and nphi must be even and >= 2, got {nx}, {nphi}")
-    if thickness not in ROOF_REFERENCE:
-        raise ValueError(f"thickness must be one of {sorted(ROOF_REFERENCE)}, got {thickness}")
-    if control not in ("load", "displacement"):
-        raise ValueError(f"control must be 'load' or 'displacement', got {control!r}")
-    R, Lh, th = ROOF_R, ROOF_HALF_LENGTH, ROOF_THETA
-    x = np.linspace(0.0, 2 * Lh, nx + 1)
-    phi = np.linspace(-th, th, nphi + 1)
-    X, PH = np.meshgrid(x, phi, indexing="ij")
-    pts = np.stack([X, R * np.sin(PH), R * np.cos(PH) - R], axis=-1)
-    sm = grid_mesh(pts, comm=comm)
-    y_edge = R * math.sin(th)
-
-    def hinged(xx):
-        return np.abs(np.abs(xx[1]) - y_edge) <= 1e-9 * R
-
-    centre = (Lh, 0.0, 0.0)
-    fixes = [Fix(on_marker(hinged), "u")]
-    loads = [PointLoad(centre, (0.0, 0.0, -1.0))]
-    if control == "displacement":
-        fixes.append(Fix(at_point(centre, 1e-9 * R), "u", (2,), -w_max))
-        loads = []
-    problem = NonlinearShell.create(
-        sm, ShellMaterial(ROOF_E, ROOF_NU, thickness), fixes, loads, options
-    )
-    return problem, centre
 
 
 def _first_limit(P: np.ndarray, W: np.ndarray) -> tuple[float, float]:
