@@ -197,21 +197,30 @@ def _switch_record(u: float, force: float, neg: int, amplitude: float, failure) 
     }
 
 
-def _record_landing(record, res, neg_after: int, problem, shortening, force_of) -> dict:
-    """``record`` completed by the converged descent ``res`` that ended the switch at the
-    state of ``problem`` (``neg_after`` negative pivots there)."""
+def _record_descent(record, res, **more) -> dict:
+    """``record`` with the outcome of the switch's descent ``res`` and ``more`` keys."""
     record.update(
-        converged=True,
+        converged=res.converged,
         iterations=res.iterations,
         sign=res.sign,
         energy_before_J=res.energy_start,
         energy_after_J=res.energy_end,
+        **more,
+    )
+    return record
+
+
+def _record_landing(record, res, neg_after: int, problem, shortening, force_of) -> dict:
+    """``record`` completed by the converged descent ``res`` that ended the switch at the
+    state of ``problem`` (``neg_after`` negative pivots there)."""
+    return _record_descent(
+        record,
+        res,
         reason="",
         negative_pivots=int(neg_after),
         F_after_N=force_of(problem),
         u_after_mm=1e3 * shortening(problem),
     )
-    return record
 
 
 def _switch_branch(
@@ -295,16 +304,8 @@ def _switch_branch(
     if not res.converged:
         problem.w.x.array[:] = saved
         problem.w.x.scatter_forward()
-        record.update(
-            converged=False,
-            iterations=res.iterations,
-            sign=res.sign,
-            energy_before_J=res.energy_start,
-            energy_after_J=res.energy_end,
-            reason="the energy descent did not converge",
-            negative_pivots=neg,
-        )
-        return record
+        reason = "the energy descent did not converge"
+        return _record_descent(record, res, reason=reason, negative_pivots=neg)
     return _record_landing(record, res, problem.negative_pivots(), problem, shortening, force_of)
 
 
