@@ -227,14 +227,6 @@ def _translation_max(problem, arr: np.ndarray) -> float:
 #: full accepted step, multiplied by ``MU_UP_INDEFINITE`` where the shifted tangent has a
 #: negative pivot and by ``MU_UP_REJECTED`` after a refused step.
 MU_DOWN, MU_UP_INDEFINITE, MU_UP_REJECTED = 10.0, 10.0, 4.0
-#: The least shift of a raise (an indefinite shifted tangent, a refused step): ``mu`` falls
-#: 10-fold to ``1e-9`` and then to 0 (Newton) after accepted steps, but a raise goes to at
-#: least this value.  Before the eighth round a raise from 0 went to 1e-9 and climbed
-#: 10-fold (4-fold after a refused step), each try a factorization: the climbs from
-#: Newton of the 2 % mesh's path (graded h = 32 mm, 4651 iterations) ended at 1e-7 to
-#: 1e-1, mostly 1e-5 to 1e-3, and took 3-9 factorizations each, about 320 in all
-#: (``docs/shell_fe_snap.md``, "Run time, eighth round").
-MU_RAISE_MIN = 1e-6
 #: Iterations that may reuse the last factorization (chord iterations: no assembly, no
 #: factorization) after a full step from a fresh one that lowered the residual; a chord
 #: step that does not lower the energy is undone and the tangent factorized there.  0:
@@ -377,7 +369,7 @@ def descend_to_stable(
                     neg_end = neg
                     break  # a stable state, or a saddle (not converged: the caller decides)
                 if neg != 0:  # indefinite, or the factorization failed
-                    mu = max(MU_UP_INDEFINITE * mu, MU_RAISE_MIN)
+                    mu = max(MU_UP_INDEFINITE * mu, mu_min) if mu > 0 else mu_min
                     continue
             b.scale(-1.0)
             ksp.solve(b, dx)
@@ -429,7 +421,7 @@ def descend_to_stable(
                 if chord:
                     chord_left = 0  # the next iteration factorizes the tangent here
                 else:
-                    mu = max(MU_UP_REJECTED * mu, MU_RAISE_MIN)
+                    mu = max(MU_UP_REJECTED * mu, mu_min)
             if mu > 1e12:
                 break
         b.destroy()

@@ -62,9 +62,6 @@ CONTINUATIONS = ("displacement", "arc-length")
 STEP_ITERATIONS = 30
 #: Iterations of the descent of a step of the smallest size that goes on as the jump.
 JUMP_ITERATIONS = 1000
-#: After a refused displacement step, a step is at most this fraction of the way left to
-#: the refused step's end (:class:`_DisplacementSteps`).
-CAP_FRACTION = 0.25
 
 
 def default_arc_options():
@@ -328,23 +325,16 @@ class _DisplacementSteps:
     ``du_min`` is the jump where it needs more: its descent goes on to a stable state
     (``allow_jump``; the outcome carries the descent, and the caller records the jump);
     if it finds none, the step is refused and the caller makes the jump from there
-    (:func:`_switch_branch`: the tangent predictor, then the eigenvector perturbation).
-
-    A refused step bounds a fold: until the path has passed the refused step's end
-    (``cap``, in ``lambda``) without a jump, a step is at most :data:`CAP_FRACTION` of the
-    way left to it (and at least ``du_min``), so that the steps shrink toward the fold
-    instead of growing over it again (``docs/shell_fe_snap.md``, "Run time, eighth
-    round")."""
+    (:func:`_switch_branch`: the tangent predictor, then the eigenvector perturbation)."""
 
     def __init__(self, problem, lam, previous, *, u_first, u_max, du_max, du_min, du,
-                 cap=None, verbose=False):  # fmt: skip
+                 verbose=False):  # fmt: skip
         self.problem = problem
         self.lam = float(lam)
         self._prev = previous
         self.u_first, self.u_max = u_first, u_max
         self.du_max, self.du_min = du_max, du_min
         self.du = float(du)
-        self.cap = None if cap is None else float(cap)
         self.verbose = verbose
 
     def previous(self):
@@ -355,19 +345,11 @@ class _DisplacementSteps:
         """The caller's jump reached a stable state at ``lam_to``."""
         self.lam = lam_to
         self._prev = None
-        self.cap = None
-
-    def next_step(self) -> float:
-        """The length of the next step [m]: ``du``, bounded by the cap."""
-        if self.cap is not None and self.lam * (1 + 1e-12) < self.cap:
-            to_cap = (self.cap - self.lam) * self.u_first
-            return min(self.du, max(self.du_min, CAP_FRACTION * to_cap))
-        return self.du
 
     @property
     def at_smallest(self) -> bool:
         """Whether the next step is one of ``du_min``."""
-        return self.next_step() <= self.du_min * (1 + 1e-9)
+        return self.du <= self.du_min * (1 + 1e-9)
 
     def step(self, allow_jump: bool = False) -> dict:
         """One step: ``{"kind": "state" | "refused", "iterations", "jump", "lam_to", "why"}``;
@@ -380,10 +362,7 @@ class _DisplacementSteps:
         prob = self.problem
         w = prob.w
         at_min = self.at_smallest
-        du = self.next_step()
-        if self.cap is not None and self.lam * (1 + 1e-12) >= self.cap:
-            self.cap = None  # passed without a jump
-        lam_to = min(self.lam + du / self.u_first, self.u_max / self.u_first)
+        lam_to = min(self.lam + self.du / self.u_first, self.u_max / self.u_first)
         saved = w.x.array.copy()
         if self._prev is not None:
             dw, dlam = self._prev
@@ -404,7 +383,7 @@ class _DisplacementSteps:
         jump = res.converged and res.iterations > STEP_ITERATIONS
         if self.verbose and prob.shell_mesh.mesh.comm.rank == 0:
             print(
-                f"displacement step {du * 1e3:.4g} mm to u = "
+                f"displacement step {self.du * 1e3:.4g} mm to u = "
                 f"{lam_to * self.u_first * 1e3:.4f} mm: "
                 f"{'jump' if jump else 'stable state' if res.converged else 'refused'} "
                 f"after {res.iterations} iterations ({res.chord_iterations} with an earlier "
@@ -412,28 +391,25 @@ class _DisplacementSteps:
                 flush=True,
             )
         why = (
-            f"a displacement step of {du * 1e3:.3g} mm found no stable state in "
+            f"a displacement step of {self.du * 1e3:.3g} mm found no stable state in "
             f"{STEP_ITERATIONS} iterations"
         )
         if jump:
             self._prev = None  # after a jump: the tangent predictor, the step kept
             self.lam = lam_to
-            self.cap = None
             return {"kind": "state", "iterations": res.iterations, "jump": True,
                     "lam_to": lam_to, "why": why, "descent": res}  # fmt: skip
         if res.converged:
             self._prev = (w.x.array - saved, lam_to - self.lam)
             self.lam = lam_to
             if res.iterations <= 8:
-                self.du = min(self.du_max, 1.5 * du)
+                self.du = min(self.du_max, 1.5 * self.du)
             elif res.iterations > 20:
-                self.du = max(self.du_min, 0.5 * du)
+                self.du = max(self.du_min, 0.5 * self.du)
             return {"kind": "state", "iterations": res.iterations, "jump": False}
         w.x.array[:] = saved
         w.x.scatter_forward()
         self.du = self.du_min
-        if not at_min:
-            self.cap = lam_to
         return {
             "kind": "refused",
             "iterations": res.iterations,
@@ -1063,7 +1039,6 @@ def kresling_snap_fe(
                     du_max=0.5 * stroke / n_steps,
                     du_min=switch_step * stroke / 8,
                     du=track["du"],
-                    cap=track.get("cap"),
                     verbose=arc.verbose,
                 )
                 while state.lam * u_first < u_max * (1 - 1e-9):
@@ -1121,7 +1096,6 @@ def kresling_snap_fe(
                     seg_neg.append(0)
                     track["disp_steps"] = track.get("disp_steps", 0) + 1
                     track["du"] = state.du
-                    track["cap"] = state.cap
                     dw, dlam = state.previous()
                     save(state.lam, dw, dlam, float("nan"), 0.0, iterations, cutbacks,
                          arc_steps)  # fmt: skip

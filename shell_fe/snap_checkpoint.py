@@ -32,7 +32,7 @@ __all__ = ["CHECKPOINT_VERSION", "CellTable", "fingerprint", "read", "write"]
 #: the continuation's rule after a refused displacement step changed (the seventh round,
 #: ``kresling_snap_nl._DisplacementSteps``), and a path resumed from a checkpoint of the
 #: earlier rule would be neither that rule's path nor this one's.
-CHECKPOINT_VERSION = 7
+CHECKPOINT_VERSION = 6
 
 
 class CellTable:

@@ -6,10 +6,9 @@ branch at ``FOLD``: below it a stable state is near the predictor (the descent c
 in 3 iterations), at and beyond it there is none nearby and the descent falls to a
 distant stable state in 50 iterations (converged only if allowed that many).  So the rule
 itself is tested: growth, a refused step followed by the smallest one, the jump made by
-the smallest step's own descent, the fold located within one smallest step, and the cap
-that a refused step puts on the steps after it.  (The state: ``[shortening, branch]``,
-branch 1 after the jump, where states are near again.)  The FE runs of the rule are the
-slow whole-path tests and ``docs/shell_fe_snap.md``."""
+the smallest step's own descent, and the fold located within one smallest step.  (The
+state: ``[shortening, branch]``, branch 1 after the jump, where states are near again.)  The FE
+runs of the rule are the slow whole-path tests and ``docs/shell_fe_snap.md``."""
 
 from __future__ import annotations
 
@@ -20,12 +19,7 @@ import numpy as np
 import pytest
 
 from shell_fe import branch_switching
-from shell_fe.kresling_snap_nl import (
-    CAP_FRACTION,
-    JUMP_ITERATIONS,
-    STEP_ITERATIONS,
-    _DisplacementSteps,
-)
+from shell_fe.kresling_snap_nl import JUMP_ITERATIONS, STEP_ITERATIONS, _DisplacementSteps
 
 FOLD = 0.537
 FALL_ITERATIONS = 50
@@ -56,25 +50,16 @@ class _Problem:
         self.w.x.array[0] = lam_to
 
 
-def _model_descent(calls, fold=FOLD, hard_step=np.inf):
-    """The descent of the model: a fold at ``fold``; a step longer than ``hard_step``
-    needs more than :data:`STEP_ITERATIONS` iterations anywhere (no fold: Newton's method
-    merely slow from a far predictor)."""
-    last = [0.0]
-
+def _model_descent(calls):
     def descend(problem, lam, mode, amplitude, *, max_iterations=1000, mu_start=1e-3,
                 verbose=False):  # fmt: skip
         calls.append((lam, max_iterations))
         start = problem.w.x.array.copy()
         far = start[1] == 1.0  # on the far branch (after the jump): stable states near
-        needed = 3 if lam < fold or far else FALL_ITERATIONS
-        if needed == 3 and lam - last[0] > hard_step:
-            needed = STEP_ITERATIONS + 10
+        needed = 3 if lam < FOLD or far else FALL_ITERATIONS
         converged = max_iterations >= needed
-        problem.w.x.array[:] = (lam, 1.0 if far or needed == FALL_ITERATIONS else 0.0, 0.0)
-        if converged:
-            last[0] = lam
-        else:
+        problem.w.x.array[:] = (lam, 1.0 if far or needed > 3 else 0.0, 0.0)
+        if not converged:
             problem.w.x.array[:] = start
         return branch_switching.DescentResult(
             converged=converged,
@@ -104,18 +89,13 @@ def _steps():
     )
 
 
-def _run(steps, allow_jump=True):
-    log = []
-    while steps.lam < 1.0 - 1e-12 and len(log) < 200:
-        lam, du, cap = steps.lam, steps.next_step(), steps.cap
-        out = steps.step(allow_jump=allow_jump)
-        log.append((lam, du, out, cap))
-    return log
-
-
 def test_refused_step_then_the_smallest_then_the_jump_at_the_fold(model):
     steps = _steps()
-    log = [entry[:3] for entry in _run(steps)]
+    log = []
+    while steps.lam < 1.0 - 1e-12 and len(log) < 100:
+        lam, du = steps.lam, steps.du
+        out = steps.step(allow_jump=True)
+        log.append((lam, du, out))
     assert steps.lam == pytest.approx(1.0)
     kinds = [(o["kind"], o["jump"]) for _, _, o in log]
     assert kinds.count(("state", True)) == 1  # one fold, one jump
@@ -135,17 +115,10 @@ def test_refused_step_then_the_smallest_then_the_jump_at_the_fold(model):
         assert log[i][1] > DU_MIN * (1 + 1e-9)
         assert log[i][2]["iterations"] == STEP_ITERATIONS
         assert log[i + 1][1] == pytest.approx(DU_MIN)
-    # growth: 1.5 x after a quick step, up to du_max, and up to CAP_FRACTION of the way
-    # left to the end of the last refused step until the jump
-    cap = None
-    for (lam0, du0, o), (lam1, du1, _) in itertools.pairwise(log):
-        if o["kind"] == "refused":
-            cap = lam0 + du0
-        elif o["jump"]:
-            cap = None
-        elif o["kind"] == "state":
-            limit = np.inf if cap is None else max(DU_MIN, CAP_FRACTION * (cap - lam1))
-            assert du1 == pytest.approx(min(DU_MAX, 1.5 * du0, limit))
+    # growth: 1.5 x after a quick step, up to du_max
+    for (_, du0, o), (_, du1, _) in itertools.pairwise(log):
+        if o["kind"] == "state" and not o["jump"]:
+            assert du1 == pytest.approx(min(DU_MAX, 1.5 * du0))
     # the next step starts from the tangent predictor (no secant increment across the
     # jump): the first step and that one are the only ones that call it
     assert steps.problem.calls == [0.0, pytest.approx(out["lam_to"])]
@@ -153,41 +126,9 @@ def test_refused_step_then_the_smallest_then_the_jump_at_the_fold(model):
     assert not log[k + 1][2]["jump"]
 
 
-def test_the_steps_shrink_toward_a_refused_end_and_grow_again_past_it(monkeypatch):
-    # no fold; steps longer than 0.12 are refused (slow Newton), so the cap is passed
-    calls = []
-    monkeypatch.setattr(
-        branch_switching, "descend_to_stable", _model_descent(calls, fold=2.0, hard_step=0.12)
-    )
-    steps = _steps()
-    log = _run(steps)
-    assert steps.lam == pytest.approx(1.0)
-    refused = [i for i, entry in enumerate(log) if entry[2]["kind"] == "refused"]
-    assert refused
-    assert not any(entry[2]["jump"] for entry in log)
-    for i in refused:
-        lam0, du0, _, _ = log[i]
-        cap = lam0 + du0
-        assert log[i + 1][3] == pytest.approx(cap)
-        inside = [entry for entry in log[i + 1 :] if entry[0] < cap - 1e-12]
-        # below the refused end: at most a quarter of the way left to it
-        for lam, du, out, c in inside:
-            assert c == pytest.approx(cap)
-            assert du <= max(DU_MIN, CAP_FRACTION * (cap - lam)) * (1 + 1e-12)
-            assert out["kind"] == "state"
-        # passed without a jump: the cap is lifted (from the step after the one that
-        # starts at or past it)
-        k = i + 1 + len(inside)
-        assert log[k][0] >= cap - 1e-12
-        assert log[k + 1][3] is None
-    # the step grows back to longer ones between the caps
-    between = [du for lam, du, _, c in log[refused[0] + 1 : refused[1]] if c is None]
-    assert max(between) > 0.1 > 4 * DU_MIN
-
-
 def test_without_a_jump_allowed_the_smallest_step_is_refused(model):
     steps = _steps()
-    while steps.lam + steps.next_step() < FOLD:
+    while steps.lam + steps.du < FOLD:
         steps.step()
     # a step over the fold is refused, then the smallest one too: the caller's jump
     out = steps.step()
