@@ -210,14 +210,15 @@ def _record_descent(record, res, **more) -> dict:
     return record
 
 
-def _record_landing(record, res, neg_after: int, problem, shortening, force_of) -> dict:
+def _record_landing(record, res, problem, shortening, force_of) -> dict:
     """``record`` completed by the converged descent ``res`` that ended the switch at the
-    state of ``problem`` (``neg_after`` negative pivots there)."""
+    state of ``problem`` (its negative pivots those of the descent's last, unshifted
+    factorization there: 0, the condition of its convergence)."""
     return _record_descent(
         record,
         res,
         reason="",
-        negative_pivots=int(neg_after),
+        negative_pivots=int(res.negative_pivots),
         F_after_N=force_of(problem),
         u_after_mm=1e3 * shortening(problem),
     )
@@ -306,7 +307,7 @@ def _switch_branch(
         problem.w.x.scatter_forward()
         reason = "the energy descent did not converge"
         return _record_descent(record, res, reason=reason, negative_pivots=neg)
-    return _record_landing(record, res, problem.negative_pivots(), problem, shortening, force_of)
+    return _record_landing(record, res, problem, shortening, force_of)
 
 
 class _DisplacementSteps:
@@ -1056,9 +1057,7 @@ def kresling_snap_fe(
                         record = _switch_record(*before, 0, 0.0, outcome["why"])
                         record["unperturbed"] = True
                         res = outcome["descent"]
-                        switches.append(_record_landing(
-                            record, res, res.negative_pivots, problem, shortening, force_of
-                        ))  # fmt: skip
+                        switches.append(_record_landing(record, res, problem, shortening, force_of))
                     elif outcome["kind"] == "refused":
                         cutbacks += 1
                         if not outcome["jump"]:

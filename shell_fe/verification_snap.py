@@ -119,6 +119,8 @@ def hinged_roof(
         raise ValueError(f"nx and nphi must be even and >= 2, got {nx}, {nphi}")
     if thickness not in ROOF_REFERENCE:
         raise ValueError(f"thickness must be one of {sorted(ROOF_REFERENCE)}, got {thickness}")
+    if control not in ("load", "displacement"):
+        raise ValueError(f"control must be 'load' or 'displacement', got {control!r}")
     R, Lh, th = ROOF_R, ROOF_HALF_LENGTH, ROOF_THETA
     x = np.linspace(0.0, 2 * Lh, nx + 1)
     phi = np.linspace(-th, th, nphi + 1)
@@ -131,8 +133,6 @@ def hinged_roof(
         return np.abs(np.abs(xx[1]) - y_edge) <= 1e-9 * R
 
     centre = (Lh, 0.0, 0.0)
-    if control not in ("load", "displacement"):
-        raise ValueError(f"control must be 'load' or 'displacement', got {control!r}")
     fixes = [Fix(on_marker(hinged), "u")]
     loads = [PointLoad(centre, (0.0, 0.0, -1.0))]
     if control == "displacement":
