@@ -5,12 +5,15 @@ Run (serial; ``OMP_NUM_THREADS=1``):
 * ``PYTHONPATH=. python benchmarks/bench_shell_snap.py roof [n ...]`` - the hinged roof
   (Sze et al. 2004, section 3.6) on ``n x n`` full-panel meshes (default 8 16 24), both
   thicknesses: the first limit point against the published one, one Markdown row each.
-* ``PYTHONPATH=. python benchmarks/bench_shell_snap.py fsnap [--vertex-size MM] [--grading G]
-  [strip_along_mm ...]`` - the F_snap mesh study of (8, 0.8, 30) on graded meshes
+* ``PYTHONPATH=. python benchmarks/bench_shell_snap.py fsnap [--design N lam L0] [--stroke-factor F]
+  [--vertex-size MM] [--grading G] [--across K] [strip_along_mm ...]`` - the F_snap mesh study of
+  a design (default (8, 0.8, 30), R = 30 mm) on graded meshes
   (default strip_along 24 16 12 8 6 mm, the vertex size ``DEFAULT_VERTEX_SIZE``, the plate
-  grading ``G`` of ``meshes.surface.MeshOptions``, default 0.5):
-  displacement control to 0.4 of the stroke in 16 steps, one row per mesh, the fitted
-  order and the extrapolated F_snap with each level's error estimate.
+  grading ``G`` of ``meshes.surface.MeshOptions``, default 0.5, ``K`` the least number of elements
+  across a crease strip, ``MeshOptions.min_elements_across``, default 1: one across each half
+  strip, as 2; 4 gives two per half strip):
+  displacement control to ``F`` (default 0.4) of the stroke in 16 steps, one row per mesh,
+  the fitted order and the extrapolated F_snap with each level's error estimate.
 * ``PYTHONPATH=. python benchmarks/bench_shell_snap.py snap [graded] [h_mm] [N lam L0 ...] [--out
   DIR] [--checkpoint-dir DIR] [--stroke-factor F] [--max-switches M] [--max-steps S]
   [--vertex-size MM] [--grading G] [--progress]`` (``graded``: the meshes graded to
@@ -37,6 +40,7 @@ from __future__ import annotations
 import resource
 import sys
 import time
+from typing import NamedTuple
 
 import dolfinx_solver  # noqa: F401
 
@@ -170,16 +174,28 @@ def snap(
             )
 
 
-def fsnap_study(strip_alongs_mm, vertex_size_mm=None, grading=0.5) -> None:
-    """F_snap of (8, 0.8, 30) on graded meshes of the given ``strip_along`` [mm]:
-    displacement control to 0.4 of the stroke in 16 steps (the parabola vertex through the
-    three states around the first maximum), one Markdown row per mesh; with three levels
-    or more, the order fitted to the three finest and the extrapolated F_snap (that order,
-    and p = 1 from the two finest), each level's error against both."""
+def fsnap_study(
+    strip_alongs_mm,
+    vertex_size_mm=None,
+    grading=0.5,
+    design=(8, 0.8, 30.0),
+    stroke_factor=0.4,
+    across=1,
+) -> None:
+    """F_snap of ``design`` ``(N, lam, L0 [mm])`` on graded meshes of the given
+    ``strip_along`` [mm]: displacement control to ``stroke_factor`` of the stroke in 16
+    steps (the parabola vertex through the three states around the first maximum), one
+    Markdown row per mesh (``across``: ``MeshOptions.min_elements_across``); with three
+    levels or more, the order fitted to the three finest
+    and the extrapolated F_snap (that order, and p = 1 from the two finest), each level's
+    error against both."""
     from bar_hinge.design import KreslingDesign
     from shell_fe.kresling_snap_nl import kresling_snap_fe
 
-    d = KreslingDesign.from_mm(8, R_MM, 30.0, 0.8)
+    N, lam, L0 = design
+    d = KreslingDesign.from_mm(N, R_MM, L0, lam)
+    print(f"design ({N}, {lam:g}, {L0:g}), R = {R_MM:g} mm, displacement control to "
+          f"{stroke_factor:g} of the stroke in 16 steps, min_elements_across {across}")  # fmt: skip
     vs = "auto" if vertex_size_mm is None else vertex_size_mm * 1e-3
     print("| strip_along [mm] | vertex size [mm] | grading | DOFs | F_snap [N] "
           "| u at F_snap [mm] | iterations | cut-backs | time [s] |")  # fmt: skip
@@ -188,9 +204,9 @@ def fsnap_study(strip_alongs_mm, vertex_size_mm=None, grading=0.5) -> None:
     for sa in strip_alongs_mm:
         t0 = time.perf_counter()
         # h is inert on graded meshes (the strips and the vertex grading set every size)
-        r = kresling_snap_fe(d, method="displacement", stroke_factor=0.4, n_steps=16,
+        r = kresling_snap_fe(d, method="displacement", stroke_factor=stroke_factor, n_steps=16,
                              h=48e-3, strip_along=sa * 1e-3, vertex_size=vs,
-                             grading=grading)  # fmt: skip
+                             grading=grading, min_elements_across=across)  # fmt: skip
         dt = time.perf_counter() - t0
         levels.append((sa, r.F_snap))
         print(
@@ -200,28 +216,63 @@ def fsnap_study(strip_alongs_mm, vertex_size_mm=None, grading=0.5) -> None:
         )
     if len(levels) < 3:
         return
-    p, fitted, linear = extrapolate(levels)
+    est = extrapolate(levels)
     sizes = ", ".join(f"{sa:g}" for sa, _ in sorted(levels, reverse=True)[-3:])
-    print(f"order fitted to {sizes} mm: {p:.2f}; extrapolated F_snap "
-          f"{fitted:.4f} N (that order), {linear:.4f} N (p = 1, the two finest)")  # fmt: skip
+    if est.order_three == est.order_three:
+        print(f"order fitted to {sizes} mm: {est.order_three:.2f}, extrapolated F_snap "
+              f"{est.fitted_three:.4f} N")  # fmt: skip
+    else:
+        print(f"no order p in [0.05, 6] fits {sizes} mm (the differences do not shrink)")
+    print(f"p = 1 from the two finest: {est.linear:.4f} N; least squares over all "
+          f"{len(levels)} levels: p = {est.order_all:.2f}, F_snap {est.fitted_all:.4f} N "
+          f"(rms residual {est.rms_all:.2g} N)")  # fmt: skip
+    print("errors against (three finest / p = 1 / all levels):")
     for sa, f in levels:
-        print(f"  {sa:g} mm: error {100 * (f - fitted) / fitted:.2f} % / "
-              f"{100 * (f - linear) / linear:.2f} %")  # fmt: skip
+        errs = " / ".join(
+            f"{100 * (f - ref) / ref:.2f} %" if ref == ref else "-"
+            for ref in (est.fitted_three, est.linear, est.fitted_all)
+        )
+        print(f"  {sa:g} mm: {errs}")
 
 
-def extrapolate(levels) -> tuple[float, float, float]:
-    """``(p, F_p, F_1)`` of F_snap levels ``[(strip_along, F_snap), ...]``: the order ``p``
-    of ``F = F_inf + C s^p`` through the three finest, its ``F_inf``, and the ``p = 1``
-    extrapolation of the two finest."""
-    from scipy.optimize import brentq
+class Extrapolation(NamedTuple):
+    """Estimates of the mesh limit of F_snap [N] over levels of ``strip_along``."""
+
+    order_three: float  # the order through the three finest (NaN where none fits)
+    fitted_three: float
+    linear: float  # p = 1 through the two finest
+    order_all: float  # least squares F_inf + C s^p over all levels, p in [0.3, 4]
+    fitted_all: float
+    rms_all: float
+
+
+def extrapolate(levels) -> Extrapolation:
+    """The :class:`Extrapolation` of F_snap levels ``[(strip_along, F_snap), ...]``: the
+    order ``p`` of ``F = F_inf + C s^p`` through the three finest and its ``F_inf`` (NaN
+    when the differences do not shrink as any ``p`` in [0.05, 6] needs), the ``p = 1``
+    extrapolation of the two finest, and a least-squares fit of all levels."""
+    import numpy as np
+    from scipy.optimize import brentq, least_squares
 
     (s1, f1), (s2, f2), (s3, f3) = sorted(levels, reverse=True)[-3:]
 
     def ratio(p):
         return (s1**p - s2**p) / (s2**p - s3**p) - (f1 - f2) / (f2 - f3)
 
-    p = brentq(ratio, 0.05, 6.0)
-    return p, f3 - (f2 - f3) / (s2**p - s3**p) * s3**p, f3 - (f2 - f3) / (s2 / s3 - 1.0)
+    p = fitted = float("nan")
+    if ratio(0.05) * ratio(6.0) < 0:
+        p = brentq(ratio, 0.05, 6.0)
+        fitted = f3 - (f2 - f3) / (s2**p - s3**p) * s3**p
+    linear = f3 - (f2 - f3) / (s2 / s3 - 1.0)
+    s = np.array([lv[0] for lv in levels], dtype=float)
+    f = np.array([lv[1] for lv in levels], dtype=float)
+    fit = least_squares(
+        lambda q: q[0] + q[1] * s ** q[2] - f,
+        [f3, (f.max() - f3) / s.max(), 1.0],
+        bounds=([-np.inf, -np.inf, 0.3], [np.inf, np.inf, 4.0]),
+    )
+    rms = float(np.sqrt(np.mean(fit.fun**2)))
+    return Extrapolation(p, fitted, linear, float(fit.x[2]), float(fit.x[0]), rms)
 
 
 def _store(out, name, design, r, N, lam, L0, stroke_factor, wall, peak, limits) -> None:
@@ -274,18 +325,25 @@ def main() -> None:
     if not argv or argv[0] not in ("roof", "snap", "fsnap"):
         raise SystemExit(
             "usage: bench_shell_snap.py roof [n ...] | snap [h_mm] [N lam L0 ...] | "
-            "fsnap [--vertex-size MM] [strip_along_mm ...]"
+            "fsnap [--design N lam L0] [--stroke-factor F] [--vertex-size MM] [strip_along_mm ...]"
         )
     if argv[0] == "roof":
         roof([int(a) for a in argv[1:]] or [8, 16, 24])
         return
     if argv[0] == "fsnap":
         rest = argv[1:]
-        flags = _pop_flags(rest, ("--vertex-size", "--grading"))
+        design = (8, 0.8, 30.0)
+        if "--design" in rest:
+            i = rest.index("--design")
+            design = (int(rest[i + 1]), float(rest[i + 2]), float(rest[i + 3]))
+            del rest[i : i + 4]
+        flags = _pop_flags(rest, ("--vertex-size", "--grading", "--stroke-factor", "--across"))
         vertex = flags.get("--vertex-size")
         fsnap_study([float(a) for a in rest] or [24.0, 16.0, 12.0, 8.0, 6.0],
                     None if vertex is None else float(vertex),
-                    float(flags.get("--grading", 0.5)))  # fmt: skip
+                    float(flags.get("--grading", 0.5)), design,
+                    float(flags.get("--stroke-factor", 0.4)),
+                    int(flags.get("--across", 1)))  # fmt: skip
         return
     graded = "graded" in argv
     progress = "--progress" in argv

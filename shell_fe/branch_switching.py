@@ -241,8 +241,8 @@ CHORD_STEPS = 2
 #: cannot fall further) and the residual is below both the round-off floor of the
 #: internal forces, ``ROUND_OFF_FACTOR eps |K|_inf |w|_inf`` (the floor of
 #: :class:`shell_fe.nonlinear.NonlinearShell`'s Newton, ``|K|`` of the last tangent
-#: assembled), and ``SETTLED_RESIDUAL_RTOL |f_int|``.  Without it, on the 2 % mesh
-#: of the FE snap (graded h = 32 mm, 50835 DOFs), where the residual's round-off (6-7e-9
+#: assembled), and ``SETTLED_RESIDUAL_RTOL |f_int|``.  Without it, on the graded
+#: h = 32 mm mesh of the FE snap (50835 DOFs), where the residual's round-off (6-7e-9
 #: N) is above ``1e-9 |f_int|`` (5.5e-9 N) near state (0), 45 % of the descent iterations
 #: of a path (chord ones included) repeated steps of 5e-12 until the residual happened to
 #: fall below the tolerance.

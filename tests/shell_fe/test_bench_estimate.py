@@ -4,6 +4,7 @@ on synthetic sequences with a known limit and order (no FE run)."""
 from __future__ import annotations
 
 import importlib.util
+import math
 import pathlib
 
 import pytest
@@ -63,14 +64,26 @@ def test_estimate_recovers_known_limits_and_checks_the_coarser_triplet():
 
 def test_snap_extrapolation_recovers_a_known_limit_and_order():
     """bench_shell_snap.extrapolate: F = 3.7 + 0.002 s^1.6 on 24, 16, 12, 8, 6 mm gives the
-    order and the limit from the three finest; p = 1 on the two finest lies below."""
+    order and the limit from the three finest and from the least-squares fit of all five;
+    p = 1 on the two finest lies below.  Differences that do not shrink fit no order."""
     spec = importlib.util.spec_from_file_location(
         "bench_shell_snap", BENCH.with_name("bench_shell_snap.py")
     )
     bench = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(bench)
     levels = [(s, 3.7 + 0.002 * s**1.6) for s in (24.0, 16.0, 12.0, 8.0, 6.0)]
-    p, fitted, linear = bench.extrapolate(levels)
-    assert p == pytest.approx(1.6, rel=1e-8)
-    assert fitted == pytest.approx(3.7, rel=1e-10)
-    assert linear < fitted
+    est = bench.extrapolate(levels)
+    assert est.order_three == pytest.approx(1.6, rel=1e-8)
+    assert est.fitted_three == pytest.approx(3.7, rel=1e-10)
+    assert est.linear < est.fitted_three
+    assert est.order_all == pytest.approx(1.6, rel=1e-5)
+    assert est.fitted_all == pytest.approx(3.7, rel=1e-7)
+    assert est.rms_all < 1e-9
+    # the measured (10, 0.9, 15) levels: the last difference is larger than the one before
+    forces = (7.93102, 7.88515, 7.84202, 7.82130, 7.78554)
+    measured = list(zip((24.0, 16.0, 12.0, 8.0, 6.0), forces, strict=True))
+    est = bench.extrapolate(measured)
+    assert math.isnan(est.order_three)
+    assert math.isnan(est.fitted_three)
+    assert est.linear == pytest.approx(7.78554 - 0.03576 / (8 / 6 - 1), rel=1e-12)
+    assert est.fitted_all < est.linear < 7.78554

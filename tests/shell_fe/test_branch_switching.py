@@ -145,7 +145,7 @@ def test_descent_accepts_a_state_settled_at_the_round_off_floor(monkeypatch):
     ``SETTLED_RTOL |w|_inf`` and the residual is below the round-off floor, at
     the buckled state of ``rtol = 1e-9`` (force and amplitude to 1e-8, energy to 1e-12);
     without the acceptance at the floor (``SETTLED_RTOL = 0``) the same descent does not
-    converge in 60 iterations (on the 2 % mesh of the FE snap, where the round-off of the
+    converge in 60 iterations (on graded h = 32 mm of the FE snap, where the round-off of the
     residual is above ``1e-9 |f_int|`` near state (0), such descents needed 7-101
     iterations; with the acceptance the last 4.74 mm took 55 iterations in 11 steps)."""
     from shell_fe import branch_switching
