@@ -13,7 +13,7 @@ from bar_hinge.kresling import BarCategory, TriangleCategory, build_cell
 from meshes.layout import build_layout, max_strip_width
 from meshes.quality import edge_counts, triangle_areas
 from meshes.regions import REGION_NAMES
-from meshes.surface import MeshOptions, mesh_assembly, mesh_cell
+from meshes.surface import MeshOptions, mesh_assembly, mesh_cell, mesh_modules
 
 from .conftest import COARSE
 
@@ -374,3 +374,19 @@ def test_vertex_grading_refines_strips_at_ring_vertices():
         MeshOptions(vertex_size=1e-4)  # needs strip_along
     with pytest.raises(ValueError, match="vertex_size"):
         MeshOptions(strip_along=4e-3, vertex_size=0.0)
+
+
+def test_elements_across_a_half_strip_follow_min_elements_across():
+    """``min_elements_across`` counts elements across the whole strip: 1 and 2 both give one
+    element across each half strip, 4 gives two (the snap's across study needs 4 and 8)."""
+    counts = {
+        k: MeshOptions(strip_width=1e-3, h=48e-3, min_elements_across=k).n_across_half
+        for k in (1, 2, 3, 4, 8)
+    }
+    assert counts == {1: 1, 2: 1, 3: 2, 4: 2, 8: 4}
+    d = KreslingDesign.from_mm(8, 30, 30, 0.8)
+    valley = {}
+    for k in (2, 4):
+        opts = MeshOptions(strip_width=1e-3, h=48e-3, strip_along=16e-3, min_elements_across=k)
+        valley[k] = len(mesh_modules(d, [1], opts).select("crease_valley"))
+    assert valley[4] == 2 * valley[2]
