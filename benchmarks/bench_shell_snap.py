@@ -14,6 +14,11 @@ Run (serial; ``OMP_NUM_THREADS=1``):
   strip, as 2; 4 gives two per half strip):
   displacement control to ``F`` (default 0.4) of the stroke in 16 steps, one row per mesh,
   the fitted order and the extrapolated F_snap with each level's error estimate.
+* ``PYTHONPATH=. python benchmarks/bench_shell_snap.py fsnap --self-similar [--design N lam L0]
+  [--stroke-factor F] [--strip-end MM] [strip_along_mm ...]`` - the self-similar F_snap study
+  (default levels 24 12 6 mm with 1 2 4 elements across each half strip, the arc length to
+  ``F`` (default 0.3) of the stroke; ``MM``: unstructured strip ends, ``MeshOptions.strip_end``;
+  ``docs/shell_fe_snap.md``, "Ninth round" and "Tenth round").
 * ``PYTHONPATH=. python benchmarks/bench_shell_snap.py snap [graded] [h_mm] [N lam L0 ...] [--out
   DIR] [--checkpoint-dir DIR] [--stroke-factor F] [--max-switches M] [--max-steps S]
   [--vertex-size MM] [--grading G] [--progress]`` (``graded``: the meshes graded to
@@ -235,6 +240,62 @@ def fsnap_study(
         print(f"  {sa:g} mm: {errs}")
 
 
+def fsnap_self_similar(
+    strip_alongs_mm, design=(8, 0.8, 30.0), stroke_factor=0.3, strip_end_mm=None
+) -> None:
+    """F_snap of ``design`` on a self-similar sequence: ``strip_along`` and the element size
+    across the crease strips refined together (``k = strip_along_0 / strip_along`` elements
+    across each half strip, ``strip_along_0`` the first level, which has one); the arc length
+    of the snap (40 target steps to ``stroke_factor`` of the stroke, at most 4 branch
+    switches, the path's own F_snap), the vertex size ``DEFAULT_VERTEX_SIZE`` on every level;
+    ``strip_end_mm``: the unstructured strip ends of ``meshes.surface.MeshOptions``.  One
+    Markdown row per level, then the order through three levels and the extrapolation."""
+    import resource
+
+    from bar_hinge.design import KreslingDesign
+    from shell_fe.kresling_snap_nl import kresling_snap_fe
+
+    N, lam, L0 = design
+    d = KreslingDesign.from_mm(N, R_MM, L0, lam)
+    ends = "whole bands" if strip_end_mm is None else f"strip ends {strip_end_mm:g} mm"
+    print(f"design ({N}, {lam:g}, {L0:g}), R = {R_MM:g} mm, self-similar levels, {ends}, arc "
+          f"length to {stroke_factor:g} of the stroke")  # fmt: skip
+    print("| strip_along [mm] | elements across a half strip | DOFs | F_snap [N] | u at F_snap "
+          "[mm] | switches before F_snap | time [s] | peak memory [GB] |")  # fmt: skip
+    print("|---|---|---|---|---|---|---|---|")
+    levels = []
+    first = strip_alongs_mm[0]
+    for sa in strip_alongs_mm:
+        k = round(first / sa)
+        t0 = time.perf_counter()
+        end = None if strip_end_mm is None else strip_end_mm * 1e-3
+        r = kresling_snap_fe(d, stroke_factor=stroke_factor, n_steps=40, h=48e-3,
+                             strip_along=sa * 1e-3, min_elements_across=2 * k, max_switches=4,
+                             allow_partial=True, strip_end=end)  # fmt: skip
+        dt = time.perf_counter() - t0
+        before = sum(1 for sw in r.switches if sw["u_mm"] * 1e-3 < r.u_snap)
+        levels.append((sa, r.F_snap))
+        peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1e3
+        print(
+            f"| {sa:g} | {k} | {r.n_dofs} | {r.F_snap:.5f} | {r.u_snap * 1e3:.2f} | {before} | "
+            f"{dt:.0f} | {peak / 1e9:.2f} |",
+            flush=True,
+        )
+    if len(levels) < 3:
+        return
+    est = extrapolate(levels)
+    if est.order_three == est.order_three:
+        print(f"order through the three finest: {est.order_three:.2f}, F_snap "
+              f"{est.fitted_three:.4f} N")  # fmt: skip
+    print(f"p = 1 from the two finest: {est.linear:.4f} N")
+    for sa, f in levels:
+        errs = " / ".join(
+            f"{100 * (f - ref) / ref:.2f} %" if ref == ref else "-"
+            for ref in (est.fitted_three, est.linear)
+        )
+        print(f"  {sa:g} mm: {errs}")
+
+
 class Extrapolation(NamedTuple):
     """Estimates of the mesh limit of F_snap [N] over levels of ``strip_along``."""
 
@@ -337,6 +398,14 @@ def main() -> None:
             i = rest.index("--design")
             design = (int(rest[i + 1]), float(rest[i + 2]), float(rest[i + 3]))
             del rest[i : i + 4]
+        if "--self-similar" in rest:
+            rest.remove("--self-similar")
+            flags = _pop_flags(rest, ("--stroke-factor", "--strip-end"))
+            end = flags.get("--strip-end")
+            fsnap_self_similar([float(a) for a in rest] or [24.0, 12.0, 6.0], design,
+                               float(flags.get("--stroke-factor", 0.3)),
+                               None if end is None else float(end))  # fmt: skip
+            return
         flags = _pop_flags(rest, ("--vertex-size", "--grading", "--stroke-factor", "--across"))
         vertex = flags.get("--vertex-size")
         fsnap_study([float(a) for a in rest] or [24.0, 16.0, 12.0, 8.0, 6.0],

@@ -119,22 +119,35 @@ def add_layout(
     counts = [max(2, math.ceil(lengths[c] / h_strip - 1e-9) + 1) for c in range(len(layout.curves))]
     trapezoids = []
     bump: dict[int, float] = {}
+    h_across = 0.5 * layout.strip_width / n_across
+    # the curves of the unstructured strip ends (not shared with a band) get their nodes
+    # from the size field
+    free = {abs(c) - 1 for patch in layout.patches if patch.strip_end for c in patch.loop}
     if strip_along is not None:
         # half strips: the fold line and its inset line get the same count (from the fold
         # length and strip_along), the bisectors n_across elements
         for s, patch in enumerate(layout.patches):
-            if len(patch.loop) == 4 and layout.curve_kind[abs(patch.loop[0]) - 1] >= 0:
+            if (
+                len(patch.loop) == 4
+                and not patch.strip_end
+                and layout.curve_kind[abs(patch.loop[0]) - 1] >= 0
+            ):
                 fold, bis_j, ins, bis_i = (abs(c) - 1 for c in patch.loop)
-                n, coef = _along_count(lengths[fold], strip_along, vertex_size)
+                # a band between two strip ends grades from their element size h_across
+                end_size = vertex_size if layout.strip_end is None else h_across
+                n, coef = _along_count(lengths[fold], strip_along, end_size)
                 counts[fold] = counts[ins] = n
                 if coef < 1.0:
                     bump[fold] = bump[ins] = coef
                 counts[bis_i] = counts[bis_j] = n_across + 1
+                free -= {fold, bis_j, ins, bis_i}
                 trapezoids.append(s)
     for c, (p, q) in enumerate(layout.curves):
         geo.addLine(int(p) + 1, int(q) + 1, tag=c + 1)
         # every curve lies in a strip (fold lines, inset lines at w/2, bisectors): uniform
         # spacing set directly (integrating the background field on curves is slow)
+        if c in free:
+            continue
         if c in bump:
             geo.mesh.setTransfiniteCurve(c + 1, counts[c], "Bump", bump[c])
         else:
@@ -167,6 +180,7 @@ def add_layout(
         h_strip if strip_along is None else min(strip_along, h),
         grading,
         vertex_size if strip_along is not None else None,
+        end_size=h_across,
     )
     return tags
 
@@ -205,8 +219,12 @@ def _add_size_field(
     h_strip: float,
     grading: float,
     vertex_size: float | None = None,
+    end_size: float | None = None,
 ) -> None:
     """Size ``h_strip`` within ``w/2`` of a fold line, growing linearly to ``h``.
+
+    The unstructured strip ends (:attr:`meshes.layout.SurfacePatch.strip_end`) are held
+    at ``end_size`` at most (the band's element size across, so that they are isotropic).
 
     The distance is measured *within each flat plate* (a side facet or a polygon
     plate, with its strips) to that plate's own fold lines: one Distance/Threshold
@@ -250,6 +268,7 @@ def _add_size_field(
                     for c in layout.patches[s].loop
                     if layout.curve_kind[abs(c) - 1] >= 0
                     for p in layout.curves[abs(c) - 1]
+                    if p < layout.n_nodes
                 }
             )
             to_corner = field.add("Distance")
@@ -265,6 +284,15 @@ def _add_size_field(
         restrict = field.add("Restrict")
         field.setNumber(restrict, "InField", size)
         field.setNumbers(restrict, "SurfacesList", [s + 1 for s in surfaces])
+        field.setNumber(restrict, "IncludeBoundary", 1)
+        restricted.append(restrict)
+    ends = [s + 1 for s, patch in enumerate(layout.patches) if patch.strip_end]
+    if ends and end_size is not None:
+        constant = field.add("MathEval")
+        field.setString(constant, "F", repr(float(end_size)))
+        restrict = field.add("Restrict")
+        field.setNumber(restrict, "InField", constant)
+        field.setNumbers(restrict, "SurfacesList", ends)
         field.setNumber(restrict, "IncludeBoundary", 1)
         restricted.append(restrict)
     minimum = field.add("Min")

@@ -41,6 +41,7 @@ from .regions import (
 
 __all__ = [
     "CURVE_BISECTOR",
+    "CURVE_CROSS",
     "CURVE_INSET",
     "MOUNTAIN_MODES",
     "SurfaceLayout",
@@ -55,6 +56,8 @@ MOUNTAIN_MODES = ("slit", "strip")
 #: Curve kinds besides the bar categories 0 (polygon side), 2 (valley), 3 (mountain).
 CURVE_INSET = -1
 CURVE_BISECTOR = -2
+#: The cross line of a half strip between its unstructured end and its structured middle.
+CURVE_CROSS = -3
 #: Largest strip width as a fraction of the facet's incircle diameter (the facet interior
 #: keeps at least 10 % of its inradius).
 STRIP_WIDTH_FRACTION = 0.9
@@ -88,6 +91,9 @@ class SurfacePatch:
         (``-1`` where it does not apply).
     embedded : tuple of int
         Points embedded in the surface (the polygon centre node).
+    strip_end : bool
+        An unstructured end of a half strip (``build_layout(strip_end=...)``): meshed
+        from the size field, never as a structured band.
     """
 
     loop: tuple[int, ...]
@@ -97,6 +103,7 @@ class SurfacePatch:
     cell: int = -1
     facet: int = -1
     embedded: tuple[int, ...] = ()
+    strip_end: bool = False
 
 
 @dataclass(frozen=True, eq=False)
@@ -122,6 +129,8 @@ class SurfaceLayout:
         Crease strip width ``w`` [m].
     mountain : str
         ``"slit"`` or ``"strip"``.
+    strip_end : float or None
+        The ``strip_end`` of :func:`build_layout` [m].
     """
 
     points: np.ndarray
@@ -133,6 +142,7 @@ class SurfaceLayout:
     slit_curves: tuple[int, ...]
     strip_width: float
     mountain: str
+    strip_end: float | None = None
 
     @property
     def fold_curves(self) -> np.ndarray:
@@ -194,7 +204,10 @@ class _Builder:
 
 
 def build_layout(
-    assembly: KreslingAssembly, strip_width: float, mountain: str = "slit"
+    assembly: KreslingAssembly,
+    strip_width: float,
+    mountain: str = "slit",
+    strip_end: float | None = None,
 ) -> SurfaceLayout:
     """Split the assembly's surfaces into strips and interiors.
 
@@ -206,6 +219,18 @@ def build_layout(
     mountain : {"slit", "strip"}
         ``"slit"``: the mountain fold line is an open cut (the facets on its two
         sides have separate curves); ``"strip"``: the two half strips share the curve.
+    strip_end : float, optional
+        Split every half strip into two *ends* at the ring vertices and a middle: the
+        cut at the vertex ``p`` of a fold line lies ``(w/2) cot(alpha/2) + strip_end``
+        [m] from ``p`` along it, ``alpha`` the largest-foot corner angle at ``p`` of the
+        strips on that fold line (``(w/2) cot(alpha/2)`` is where the corner's bisector
+        meets the inset line, 2.8 mm from the vertex at the 20 degree corners of
+        (8, 0.8, 30) with ``w`` = 1 mm), with a cross line to the inset line.  The ends are
+        meshed unstructured (:attr:`SurfacePatch.strip_end`), so that a mesh graded at
+        the ring vertices has small elements there in every direction; the middle
+        stays a trapezoid for the structured band.  ``None`` (default): whole half strips.
+        Valid range: ``> 0`` and both cuts of every fold line at most 0.4 of its length
+        from their vertex.
     """
     if mountain not in MOUNTAIN_MODES:
         raise ValueError(f"mountain must be one of {MOUNTAIN_MODES}, got {mountain!r}")
@@ -215,6 +240,10 @@ def build_layout(
             f"strip_width must be in (0, {w_max * 1e3:.4g}] mm for this design "
             f"(90 % of the smallest facet incircle diameter), got {strip_width * 1e3:.4g} mm"
         )
+    if strip_end is not None and not (
+        isinstance(strip_end, int | float) and np.isfinite(strip_end) and strip_end > 0
+    ):
+        raise ValueError(f"strip_end must be None or a finite length > 0 m, got {strip_end!r}")
     half = 0.5 * strip_width
     x = assembly.structure.nodes
     st = assembly.structure
@@ -225,8 +254,67 @@ def build_layout(
     patches: list[SurfacePatch] = []
     is_end = ring_is_end(assembly)
     edge_surfaces: dict[int, int] = {}
+    facets = np.flatnonzero(assembly.triangle_category == TriangleCategory.FACET)
+    N = assembly.design.N
+    cuts = None if strip_end is None else _strip_cuts(assembly, facets, half, strip_end, mountain)
 
-    for f in np.flatnonzero(assembly.triangle_category == TriangleCategory.FACET):
+    def half_strip(p, q, inset_p, inset_q, bis_p, bis_q, kind, owner, **tags):
+        """Patches of the half strip on fold ``p -> q``; returns its inset curves in order."""
+        fold_key = (min(p, q), max(p, q), owner)
+        region, group = _STRIP_OF_FOLD[kind]
+        if cuts is None:
+            fold = b.curve(p, q, kind, owner)
+            edge_surfaces[abs(fold) - 1] = edge_surfaces.get(abs(fold) - 1, 0) + 1
+            ins = b.curve(inset_p, inset_q, CURVE_INSET)
+            patches.append(SurfacePatch((fold, bis_q, -ins, -bis_p), region, group, **tags))
+            return [ins]
+        cut = cuts.setdefault(fold_key, {})
+        if "points" not in cut:
+            cut["points"] = {
+                end: b.point(
+                    x[end] + cut[end] * (x[other] - x[end]) / np.linalg.norm(x[other] - x[end])
+                )
+                for end, other in ((p, q), (q, p))
+            }
+        a_p, a_q = cut["points"][p], cut["points"][q]
+        direction = b.points[inset_q] - b.points[inset_p]
+        direction = direction / np.linalg.norm(direction)
+
+        def foot(a):
+            return b.point(
+                b.points[inset_p] + np.dot(b.points[a] - b.points[inset_p], direction) * direction
+            )
+
+        c_p, c_q = foot(a_p), foot(a_q)
+        folds = [
+            b.curve(p, a_p, kind, owner),
+            b.curve(a_p, a_q, kind, owner),
+            b.curve(a_q, q, kind, owner),
+        ]
+        for fold in folds:
+            edge_surfaces[abs(fold) - 1] = edge_surfaces.get(abs(fold) - 1, 0) + 1
+        insets = [
+            b.curve(inset_p, c_p, CURVE_INSET),
+            b.curve(c_p, c_q, CURVE_INSET),
+            b.curve(c_q, inset_q, CURVE_INSET),
+        ]
+        cross_p, cross_q = b.curve(a_p, c_p, CURVE_CROSS), b.curve(a_q, c_q, CURVE_CROSS)
+        patches.append(
+            SurfacePatch(
+                (folds[0], cross_p, -insets[0], -bis_p), region, group, strip_end=True, **tags
+            )
+        )
+        patches.append(
+            SurfacePatch((folds[1], cross_q, -insets[1], -cross_p), region, group, **tags)
+        )
+        patches.append(
+            SurfacePatch(
+                (folds[2], bis_q, -insets[2], -cross_q), region, group, strip_end=True, **tags
+            )
+        )
+        return insets
+
+    for f in facets:
         tri = [int(v) for v in assembly.triangles[f]]
         p = x[tri]
         lengths = np.array([np.linalg.norm(p[(i + 1) % 3] - p[(i + 2) % 3]) for i in range(3)])
@@ -242,19 +330,23 @@ def build_layout(
             j = (i + 1) % 3
             kind = bar_kind[(min(tri[i], tri[j]), max(tri[i], tri[j]))]
             owner = f if (kind == _BAR_MOUNTAIN and mountain == "slit") else None
-            fold = b.curve(tri[i], tri[j], kind, owner)
-            edge_surfaces[abs(fold) - 1] = edge_surfaces.get(abs(fold) - 1, 0) + 1
-            ins = b.curve(inset[i], inset[j], CURVE_INSET)
-            inner.append(ins)
-            region, group = _STRIP_OF_FOLD[kind]
             # trapezoid tri[i] -> tri[j] -> inset[j] -> inset[i] -> tri[i]
-            loop = (fold, bis[j], -ins, -bis[i])
-            patches.append(SurfacePatch(loop, region, group, cell=cell, facet=int(f)))
+            inner += half_strip(
+                tri[i],
+                tri[j],
+                inset[i],
+                inset[j],
+                bis[i],
+                bis[j],
+                kind,
+                owner,
+                cell=cell,
+                facet=int(f),
+            )
         patches.append(
             SurfacePatch(tuple(inner), REGION_FACET, GROUP_FACET, cell=cell, facet=int(f))
         )
 
-    N = assembly.design.N
     for r in range(assembly.n_rings):
         ring = [int(v) for v in assembly.ring_nodes[r]]
         centre = int(assembly.ring_centres[r])
@@ -266,17 +358,16 @@ def build_layout(
         inner = []
         for k in range(N):
             m = (k + 1) % N
-            fold = b.curve(ring[k], ring[m], _BAR_POLYGON_SIDE)
-            edge_surfaces[abs(fold) - 1] = edge_surfaces.get(abs(fold) - 1, 0) + 1
-            ins = b.curve(inset[k], inset[m], CURVE_INSET)
-            inner.append(ins)
-            patches.append(
-                SurfacePatch(
-                    (fold, bis[m], -ins, -bis[k]),
-                    REGION_CREASE_FACET_POLYGON,
-                    GROUP_CREASE_FACET_POLYGON,
-                    ring=r,
-                )
+            inner += half_strip(
+                ring[k],
+                ring[m],
+                inset[k],
+                inset[m],
+                bis[k],
+                bis[m],
+                _BAR_POLYGON_SIDE,
+                None,
+                ring=r,
             )
         region = REGION_END_POLYGON if is_end[r] else REGION_MIDDLE_POLYGON
         patches.append(
@@ -304,4 +395,54 @@ def build_layout(
         slit_curves=slit,
         strip_width=float(strip_width),
         mountain=mountain,
+        strip_end=None if strip_end is None else float(strip_end),
     )
+
+
+def _strip_cuts(assembly, facets, half: float, strip_end: float, mountain: str) -> dict:
+    """Distance [m] of the cut from each end of every fold line: ``{fold key: {end: d}}``.
+
+    ``d = (w/2) cot(alpha/2) + strip_end`` with the smallest corner angle ``alpha`` at that
+    end among the strips on the fold line, so that the cross line meets the inset line of
+    every one of them beyond its bisector's foot.
+    """
+    x = assembly.structure.nodes
+    st = assembly.structure
+    bar_kind = {
+        (min(a, b), max(a, b)): int(k) for (a, b), k in zip(st.bars, st.bar_category, strict=True)
+    }
+    cuts: dict[tuple, dict[int, float]] = {}
+
+    def add(p, q, alpha_p, alpha_q, owner):
+        cut = cuts.setdefault((min(p, q), max(p, q), owner), {})
+        for end, alpha in ((p, alpha_p), (q, alpha_q)):
+            cut[end] = max(cut.get(end, 0.0), half / np.tan(0.5 * alpha) + strip_end)
+
+    def angle(at, u, v):
+        e, g = x[u] - x[at], x[v] - x[at]
+        return float(np.arccos(np.clip(e @ g / np.linalg.norm(e) / np.linalg.norm(g), -1, 1)))
+
+    for f in facets:
+        tri = [int(v) for v in assembly.triangles[f]]
+        alphas = [angle(tri[i], tri[(i + 1) % 3], tri[(i + 2) % 3]) for i in range(3)]
+        for i in range(3):
+            j = (i + 1) % 3
+            kind = bar_kind[(min(tri[i], tri[j]), max(tri[i], tri[j]))]
+            owner = int(f) if (kind == _BAR_MOUNTAIN and mountain == "slit") else None
+            add(tri[i], tri[j], alphas[i], alphas[j], owner)
+    N = assembly.design.N
+    interior = np.pi * (N - 2) / N
+    for r in range(assembly.n_rings):
+        ring = [int(v) for v in assembly.ring_nodes[r]]
+        for k in range(N):
+            add(ring[k], ring[(k + 1) % N], interior, interior, None)
+    for (p, q, _), cut in cuts.items():
+        length = float(np.linalg.norm(x[q] - x[p]))
+        worst = max(cut.values())
+        if worst > 0.4 * length:
+            raise ValueError(
+                f"strip_end = {strip_end * 1e3:.4g} mm puts a cut {worst * 1e3:.4g} mm from "
+                f"the end of a {length * 1e3:.4g} mm fold line (at most 0.4 of it): strip_end "
+                f"must be in (0, {(0.4 * length - (worst - strip_end)) * 1e3:.4g}] mm here"
+            )
+    return cuts

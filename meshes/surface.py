@@ -69,6 +69,16 @@ class MeshOptions:
         every strip grows from ``vertex_size`` at both ends to ``strip_along`` in the
         middle (parabolic profile), and the plate interiors grade from ``vertex_size``
         at their corners (rate ``grading``).  ``None`` (default): uniform along.
+    strip_end : float or None
+        With ``strip_along``: mesh the ends of every half strip at the ring vertices
+        unstructured (:func:`meshes.layout.build_layout`, ``strip_end`` [m]: how far
+        each end reaches past its corner's bisector foot along the fold line), at most
+        the band's size across ``(w/2) / n_across_half`` and graded to ``vertex_size``
+        at the vertex, so that the elements there are small in every direction, not
+        only along the fold line (the structured band ends in needles as long as the
+        bisector, ``(w/2) / sin(alpha/2)`` = 2.9 mm at a 20 degree corner); the band in
+        between grades from that size to ``strip_along``.  ``None`` (default): whole
+        structured half strips.  ``docs/shell_fe_snap.md``, "Tenth round".
     """
 
     strip_width: float = 1.0e-3
@@ -78,6 +88,7 @@ class MeshOptions:
     mountain: str = "slit"
     strip_along: float | None = None
     vertex_size: float | None = None
+    strip_end: float | None = None
 
     def __post_init__(self) -> None:
         for name in ("strip_width", "h", "grading"):
@@ -95,6 +106,11 @@ class MeshOptions:
             raise ValueError(f"vertex_size must be None or a finite number > 0, got {vs!r}")
         if vs is not None and sa is None:
             raise ValueError("vertex_size needs strip_along (structured strips)")
+        se = self.strip_end
+        if se is not None and not (isinstance(se, int | float) and math.isfinite(se) and se > 0):
+            raise ValueError(f"strip_end must be None or a finite number > 0, got {se!r}")
+        if se is not None and sa is None:
+            raise ValueError("strip_end needs strip_along (structured strips)")
         if self.mountain not in MOUNTAIN_MODES:
             raise ValueError(f"mountain must be one of {MOUNTAIN_MODES}, got {self.mountain!r}")
 
@@ -244,7 +260,7 @@ def mesh_assembly(assembly: KreslingAssembly, options: MeshOptions | None = None
 
     options = options or MeshOptions()
     start = time.perf_counter()
-    layout = build_layout(assembly, options.strip_width, options.mountain)
+    layout = build_layout(assembly, options.strip_width, options.mountain, options.strip_end)
     estimate = _estimated_triangles(assembly, options)
     if estimate > MAX_TRIANGLES:
         raise ValueError(

@@ -445,6 +445,7 @@ def snap_scene(
     vertex_size: float | None = None,
     grading: float = 0.5,
     membrane: str = "bar",
+    strip_end: float | None = None,
     comm=None,
 ):
     """Mesh, sections, membrane and supports of the snap of one module at state (1).
@@ -485,6 +486,7 @@ def snap_scene(
                 strip_along=strip_along,
                 vertex_size=vertex_size,
                 grading=grading,
+                strip_end=strip_end,
             ),
         )
         if membrane == "bar":
@@ -593,6 +595,7 @@ def kresling_snap_fe(
     vertex_size: float | str | None = "auto",
     grading: float = 0.5,
     membrane: str = "bar",
+    strip_end: float | None = None,
     options=None,
     newton=None,
     arc=None,
@@ -637,6 +640,10 @@ def kresling_snap_fe(
         the bend; ``vertex_size="auto"``: graded to ``DEFAULT_VERTEX_SIZE`` at the ring
         vertices when ``strip_along`` is given, as the FE bend; ``grading`` [-] the growth
         of the plate element size per unit distance, :class:`meshes.surface.MeshOptions`).
+    strip_end : float, optional
+        Unstructured, isotropically graded ends of the half strips at the ring vertices
+        (:class:`meshes.surface.MeshOptions` ``strip_end`` [m]; needs ``strip_along``).
+        ``None`` (default): whole structured half strips, the meshes of the stored paths.
     branch_switching : bool
         Where the followed branch loses stability (a negative pivot) or the arc length
         fails at its smallest arc length, go on from the stable state at the same
@@ -724,6 +731,8 @@ def kresling_snap_fe(
         "grading": grading,
         "membrane": membrane,
     }
+    if strip_end is not None:  # absent otherwise: the checkpoints of earlier runs stay valid
+        scene_settings["strip_end"] = strip_end
     sm, materials, bar_membrane, fixes, _load, centre, km, n_vertices, tags = snap_scene(
         design, u_first, **scene_settings, comm=comm
     )

@@ -390,3 +390,49 @@ def test_elements_across_a_half_strip_follow_min_elements_across():
         opts = MeshOptions(strip_width=1e-3, h=48e-3, strip_along=16e-3, min_elements_across=k)
         valley[k] = len(mesh_modules(d, [1], opts).select("crease_valley"))
     assert valley[4] == 2 * valley[2]
+
+
+def test_strip_ends_make_the_elements_at_the_ring_vertices_small_in_every_direction():
+    """``strip_end``: the structured half strips end in needles as long as the corner's
+    bisector (2.9 mm at the 20 degree corners of (8, 0.8, 30)); unstructured ends graded to
+    ``vertex_size`` make every edge at a ring vertex about that size, keep the surface, the
+    nodes, the regions and the slits, and leave the bands in the middle structured."""
+    d = KreslingDesign.from_mm(8, 30, 30, 0.8)
+    base = dict(
+        strip_width=1e-3, h=32e-3, min_elements_across=2, strip_along=16e-3, vertex_size=62.5e-6
+    )
+    meshes = {se: mesh_modules(d, [1], MeshOptions(strip_end=se, **base)) for se in (None, 5e-4)}
+
+    def longest_edge_at_ring_vertices(m):
+        ring = np.setdiff1d(m.node_vertex, m.node_vertex[m.assembly.ring_centres])
+        tri = m.triangles
+        touching = tri[np.isin(tri, ring).any(axis=1)]
+        p = m.points
+        edges = [p[touching[:, a]] - p[touching[:, b]] for a, b in ((0, 1), (1, 2), (2, 0))]
+        return max(float(np.linalg.norm(e, axis=1).max()) for e in edges)
+
+    # the needle: one edge is the whole bisector of the 20.1 degree corner (one element
+    # across the half strip), 0.5 mm / sin(10.05 deg) = 2.87 mm
+    needle = 0.5e-3 / math.sin(math.radians(20.1 / 2))
+    assert needle < longest_edge_at_ring_vertices(meshes[None]) < 1.1 * needle
+    ended = meshes[5e-4]
+    assert longest_edge_at_ring_vertices(ended) < 2 * 62.5e-6
+    asm = ended.assembly
+    assert ended.areas().sum() == pytest.approx(meshes[None].areas().sum(), rel=1e-12)
+    assert np.allclose(ended.points[ended.node_vertex], asm.structure.nodes, atol=0)
+    assert set(ended.region_counts()) == set(meshes[None].region_counts())
+    layout = ended.layout
+    n_half_strips = sum(1 for p in meshes[None].layout.patches if p.group.startswith("crease"))
+    assert sum(p.strip_end for p in layout.patches) == 2 * n_half_strips
+    # every slit bank is cut in three; the slit is still the whole mountain fold line
+    assert len(layout.slit_curves) == 3 * len(meshes[None].layout.slit_curves)
+    e = ended.slit_edges
+    slit_length = np.linalg.norm(ended.points[e[:, 1]] - ended.points[e[:, 0]], axis=1).sum()
+    mountains = asm.structure.bars[asm.structure.bar_category == 3]
+    x = asm.structure.nodes
+    fold_length = np.linalg.norm(x[mountains[:, 1]] - x[mountains[:, 0]], axis=1).sum()
+    assert slit_length == pytest.approx(2 * fold_length, rel=1e-12)
+    with pytest.raises(ValueError, match="strip_end"):
+        MeshOptions(strip_end=5e-4)  # needs strip_along
+    with pytest.raises(ValueError, match="strip_end must be in"):
+        build_layout(asm, 1e-3, strip_end=10e-3)

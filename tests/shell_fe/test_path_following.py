@@ -110,6 +110,25 @@ def test_snap_arguments_refused():
         kresling_snap_fe(d, switch_fraction=1.5)
 
 
+def test_snap_scene_meshes_the_strip_ends_it_is_given():
+    """``strip_end`` reaches the mesh of the snap scene (and is refused without
+    ``strip_along``, naming the parameter)."""
+    from bar_hinge.design import KreslingDesign
+    from shell_fe.kresling_snap_nl import snap_scene
+
+    d = KreslingDesign.from_mm(8, 30.0, 30.0, 0.8)
+    kw = dict(h=48e-3, strip_width=1e-3, strip_along=24e-3, vertex_size=62.5e-6)
+    plain = snap_scene(d, 1e-3, **kw)[6]
+    ended = snap_scene(d, 1e-3, strip_end=5e-4, **kw)[6]
+    assert plain.layout.strip_end is None
+    assert ended.layout.strip_end == 5e-4
+    assert not any(p.strip_end for p in plain.layout.patches)
+    assert sum(p.strip_end for p in ended.layout.patches) > 0
+    assert ended.n_triangles > plain.n_triangles
+    with pytest.raises(ValueError, match="strip_end"):
+        kresling_snap_fe(d, strip_along=None, strip_end=5e-4)
+
+
 @pytest.mark.slow
 def test_kresling_fe_snap_passes_the_limit_point():
     """(8, 0.8, 30), R = 30 mm, h = 48 mm ungraded (7497 DOFs), displacement control to 0.4 of the
