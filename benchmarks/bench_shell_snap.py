@@ -21,7 +21,8 @@ Run (serial; ``OMP_NUM_THREADS=1``):
   ``docs/shell_fe_snap.md``, "Ninth round" and "Tenth round").
 * ``PYTHONPATH=. python benchmarks/bench_shell_snap.py snap [graded] [h_mm] [N lam L0 ...] [--out
   DIR] [--checkpoint-dir DIR] [--stroke-factor F] [--max-switches M] [--max-steps S]
-  [--vertex-size MM] [--grading G] [--progress]`` (``graded``: the meshes graded to
+  [--vertex-size MM] [--grading G] [--across K] [--strip-end MM] [--progress]`` (``graded``: the
+  meshes graded to
   ``DEFAULT_VERTEX_SIZE`` (or ``MM``) at the ring vertices, the plates at rate ``G``
   (default 0.5), a file name with ``_vMM`` / ``_rG`` where they are not the defaults;
   ``M`` the largest number of branch switches, default 40; ``S`` the largest number of arc-length
@@ -97,6 +98,8 @@ def snap(
     max_switches: int = 40,
     progress: bool = False,
     grading: float = 0.5,
+    across: int = 1,
+    strip_end=None,
 ) -> None:
     from dataclasses import replace
 
@@ -113,6 +116,10 @@ def snap(
             name += f"_v{vertex_size * 1e3:g}"
         if grading != 0.5:
             name += f"_r{grading:g}"
+        if across != 1:
+            name += f"_a{across}"
+        if strip_end is not None:
+            name += f"_e{strip_end * 1e3:g}"
         t0 = time.perf_counter()
         r = kresling_snap_fe(
             d,
@@ -122,6 +129,8 @@ def snap(
             n_steps=N_STEPS,
             vertex_size=vertex_size,
             grading=grading,
+            min_elements_across=across,
+            strip_end=strip_end,
             stroke_factor=stroke_factor,
             arc=replace(default_arc_options(), max_steps=max_steps, verbose=progress),
             allow_partial=True,
@@ -418,7 +427,8 @@ def main() -> None:
     progress = "--progress" in argv
     argv = [a for a in argv if a not in ("graded", "--progress")]
     options = _pop_flags(argv, ("--out", "--checkpoint-dir", "--stroke-factor", "--max-switches",
-                                "--max-steps", "--grading", "--vertex-size"))  # fmt: skip
+                                "--max-steps", "--grading", "--vertex-size", "--across",
+                                "--strip-end"))  # fmt: skip
     h = float(argv[1]) if len(argv) > 1 else 24.0
     rest = argv[2:]
     designs = (
@@ -442,6 +452,8 @@ def main() -> None:
         max_switches=int(options.get("--max-switches", 40)),
         max_steps=int(options.get("--max-steps", 400)),
         progress=progress,
+        across=int(options.get("--across", 1)),
+        strip_end=None if "--strip-end" not in options else float(options["--strip-end"]) * 1e-3,
     )
 
 

@@ -1182,15 +1182,29 @@ def snap_summary(u: np.ndarray, force: np.ndarray) -> tuple:
     """``(F_snap, u_snap, F_min, bistable, u_state0)`` of a force-shortening path.
 
     ``F_snap``: the first local maximum, refined by the parabola through the three states
-    around it (the largest force if there is none); ``F_min``: the least force after it;
-    ``u_state0``: where the force, negative after the peak, returns to zero (the stable
-    contracted state; linear interpolation), or None.
+    around it (the largest force if there is none); a drop of the force at a branch switch
+    (two states at the same shortening) after which the force climbs above its value
+    before the drop, before it falls again, is no maximum (the symmetric path losing
+    stability just before its peak: ``docs/shell_fe_snap.md``, "Tenth round");
+    ``F_min``: the least force after it; ``u_state0``: where the force, negative after the
+    peak, returns to zero (the stable contracted state; linear interpolation), or None.
     """
     u, force = np.asarray(u, float), np.asarray(force, float)
+    du = np.diff(u)
+    at_switch = np.abs(du) <= 1e-12 * max(float(np.abs(u).max(initial=0.0)), 1e-300)
     falling = np.flatnonzero(np.diff(force) < 0)
-    i = int(falling[0]) if len(falling) else int(np.argmax(force))
+    i = int(np.argmax(force))
+    for k in falling:
+        if at_switch[k]:
+            j = k + 1
+            while j < len(force) - 1 and (force[j + 1] >= force[j] or at_switch[j]):
+                j += 1
+            if force[k + 1 : j + 1].max() > force[k]:
+                continue
+        i = int(k)
+        break
     F_snap, u_snap = float(force[i]), float(u[i])
-    if 0 < i < len(force) - 1:
+    if 0 < i < len(force) - 1 and u[i - 1] < u[i] < u[i + 1]:
         c = np.polyfit(u[i - 1 : i + 2], force[i - 1 : i + 2], 2)
         if c[0] < 0:
             xv = -c[1] / (2 * c[0])

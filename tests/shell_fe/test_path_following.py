@@ -96,6 +96,25 @@ def test_snap_summary_cubic():
     assert u0 is None
 
 
+def test_snap_summary_skips_a_switch_drop_the_force_climbs_back_from():
+    """A branch switch just before the peak (the force drops at one shortening, then rises
+    above its value before the drop): F_snap is the peak after it, as on the finest mesh of
+    the tenth round; a switch drop the force does not recover from is the limit point."""
+    u = np.linspace(0.0, 2.0, 41)
+    F = 1.0 - (u - 1.0) ** 2  # peak 1 at u = 1
+    k = 16  # u = 0.8, F = 0.96
+    u_sw = np.insert(u, k + 1, u[k])
+    F_sw = np.insert(F, k + 1, F[k] - 0.02)  # the switch lands 0.02 N lower
+    F_snap, u_snap, *_ = snap_summary(u_sw, F_sw)
+    assert F_snap == pytest.approx(1.0, rel=1e-12)  # the parabola on a parabola: exact
+    assert u_snap == pytest.approx(1.0, rel=1e-12)
+    F_drop = F_sw.copy()
+    F_drop[k + 1 :] -= 0.1  # the force never climbs back above F[k]
+    F_snap, u_snap, *_ = snap_summary(u_sw, F_drop)
+    assert F_snap == F[k]
+    assert u_snap == u[k]
+
+
 def test_snap_arguments_refused():
     from bar_hinge.design import KreslingDesign
 
