@@ -228,6 +228,12 @@ def fsnap_study(
             f"{r.u_snap * 1e3:.2f} | {r.newton_iterations} | {r.cutbacks} | {dt:.1f} |",
             flush=True,
         )
+    _print_extrapolation(levels)
+
+
+def _print_extrapolation(levels) -> None:
+    """The :func:`extrapolate` estimates of ``[(strip_along, F_snap), ...]`` and each
+    level's error against them (nothing with fewer than three levels)."""
     if len(levels) < 3:
         return
     est = extrapolate(levels)
@@ -258,7 +264,7 @@ def fsnap_self_similar(
     of the snap (40 target steps to ``stroke_factor`` of the stroke, at most 4 branch
     switches, the path's own F_snap), the vertex size ``DEFAULT_VERTEX_SIZE`` on every level;
     ``strip_end_mm``: the unstructured strip ends of ``meshes.surface.MeshOptions``.  One
-    Markdown row per level, then the order through three levels and the extrapolation."""
+    Markdown row per level, then the estimates of :func:`_print_extrapolation`."""
     import resource
 
     from bar_hinge.design import KreslingDesign
@@ -290,19 +296,7 @@ def fsnap_self_similar(
             f"{dt:.0f} | {peak / 1e9:.2f} |",
             flush=True,
         )
-    if len(levels) < 3:
-        return
-    est = extrapolate(levels)
-    if est.order_three == est.order_three:
-        print(f"order through the three finest: {est.order_three:.2f}, F_snap "
-              f"{est.fitted_three:.4f} N")  # fmt: skip
-    print(f"p = 1 from the two finest: {est.linear:.4f} N")
-    for sa, f in levels:
-        errs = " / ".join(
-            f"{100 * (f - ref) / ref:.2f} %" if ref == ref else "-"
-            for ref in (est.fitted_three, est.linear)
-        )
-        print(f"  {sa:g} mm: {errs}")
+    _print_extrapolation(levels)
 
 
 class Extrapolation(NamedTuple):

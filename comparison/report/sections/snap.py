@@ -22,9 +22,9 @@ TITLE = "9. Axial snap-through: shell FE beside bar-hinge"
 #: The designs (N, lam, L0 mm) of the section; R = 30 mm.
 DESIGNS = ((8, 0.8, 30.0), (10, 0.9, 15.0), (8, 0.8, 15.0), (4, 0.7, 30.0))
 #: The FE mesh: h = 48 mm, strip_along = 24 mm, graded to the ring vertices (the mesh of
-#: the stored whole paths; not mesh-converged: for (8, 0.8, 30) its F_snap is 8.2-8.8 %
-#: above the extrapolation of a refinement along and across the crease strips,
-#: ``docs/shell_fe_snap.md``, "Ninth round").
+#: the stored whole paths; not mesh-converged: for (8, 0.8, 30) its F_snap is 8.0-9.8 %
+#: above the extrapolations of two refinements along and across the crease strips,
+#: ``docs/shell_fe_snap.md``, "Ninth round" and "Tenth round").
 FE_H_MM = 48.0
 
 
@@ -169,10 +169,10 @@ def build(ctx: Context) -> Section | None:
         "an energy descent finds (branch switching: a jump of the force at fixed "
         "shortening). F_min &lt; 0: bistable; u_state0: where the force is 0 again "
         "(the stable state (0)). The FE values are not mesh-converged: for (8, 0.8, 30) "
-        "F_snap on this mesh is 8.2-8.8 % above the extrapolation of three meshes "
-        "refined along and across the crease strips together (3.52-3.54 N; the finest, "
-        "0.29 M DOFs, 3.62 N), so the FE F_snap values here are upper bounds "
-        "(<code>docs/shell_fe_snap.md</code>, ninth round).</p>",
+        "F_snap on this mesh is 8.0-9.8 % above the extrapolations of two families of "
+        "three meshes refined along and across the crease strips together (3.49-3.55 N; "
+        "the finest, 0.60 M DOFs, 3.59 N), so the FE F_snap values here are upper bounds "
+        "(<code>docs/shell_fe_snap.md</code>, ninth and tenth rounds).</p>",
         html_table(summary),
         f'<img src="{img}" alt="force against shortening, shell FE and bar-hinge">',
         "<h3>Stored FE paths: the check that they apply</h3>",
