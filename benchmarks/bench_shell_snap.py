@@ -265,8 +265,6 @@ def fsnap_self_similar(
     switches, the path's own F_snap), the vertex size ``DEFAULT_VERTEX_SIZE`` on every level;
     ``strip_end_mm``: the unstructured strip ends of ``meshes.surface.MeshOptions``.  One
     Markdown row per level, then the estimates of :func:`_print_extrapolation`."""
-    import resource
-
     from bar_hinge.design import KreslingDesign
     from shell_fe.kresling_snap_nl import kresling_snap_fe
 
@@ -290,7 +288,7 @@ def fsnap_self_similar(
         dt = time.perf_counter() - t0
         before = sum(1 for sw in r.switches if sw["u_mm"] * 1e-3 < r.u_snap)
         levels.append((sa, r.F_snap))
-        peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1e3
+        peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024.0  # KiB
         print(
             f"| {sa:g} | {k} | {r.n_dofs} | {r.F_snap:.5f} | {r.u_snap * 1e3:.2f} | {before} | "
             f"{dt:.0f} | {peak / 1e9:.2f} |",

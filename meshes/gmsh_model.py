@@ -123,6 +123,8 @@ def add_layout(
     # the curves of the unstructured strip ends (not shared with a band) get their nodes
     # from the size field
     free = {abs(c) - 1 for patch in layout.patches if patch.strip_end for c in patch.loop}
+    # a band between two strip ends grades from their element size h_across
+    end_size = vertex_size if layout.strip_end is None else h_across
     if strip_along is not None:
         # half strips: the fold line and its inset line get the same count (from the fold
         # length and strip_along), the bisectors n_across elements
@@ -133,8 +135,6 @@ def add_layout(
                 and layout.curve_kind[abs(patch.loop[0]) - 1] >= 0
             ):
                 fold, bis_j, ins, bis_i = (abs(c) - 1 for c in patch.loop)
-                # a band between two strip ends grades from their element size h_across
-                end_size = vertex_size if layout.strip_end is None else h_across
                 n, coef = _along_count(lengths[fold], strip_along, end_size)
                 counts[fold] = counts[ins] = n
                 if coef < 1.0:

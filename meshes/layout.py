@@ -222,7 +222,7 @@ def build_layout(
     strip_end : float, optional
         Split every half strip into two *ends* at the ring vertices and a middle: the
         cut at the vertex ``p`` of a fold line lies ``(w/2) cot(alpha/2) + strip_end``
-        [m] from ``p`` along it, ``alpha`` the largest-foot corner angle at ``p`` of the
+        [m] from ``p`` along it, ``alpha`` the smallest corner angle at ``p`` of the
         strips on that fold line (``(w/2) cot(alpha/2)`` is where the corner's bisector
         meets the inset line, 2.8 mm from the vertex at the 20 degree corners of
         (8, 0.8, 30) with ``w`` = 1 mm), with a cross line to the inset line.  The ends are
@@ -256,11 +256,15 @@ def build_layout(
     edge_surfaces: dict[int, int] = {}
     facets = np.flatnonzero(assembly.triangle_category == TriangleCategory.FACET)
     N = assembly.design.N
-    cuts = None if strip_end is None else _strip_cuts(assembly, facets, half, strip_end, mountain)
+    cuts = (
+        None
+        if strip_end is None
+        else _strip_cuts(assembly, facets, bar_kind, half, strip_end, mountain)
+    )
+    cut_points: dict[tuple, dict[int, int]] = {}  # fold key -> {end node: cut point}
 
     def half_strip(p, q, inset_p, inset_q, bis_p, bis_q, kind, owner, **tags):
         """Patches of the half strip on fold ``p -> q``; returns its inset curves in order."""
-        fold_key = (min(p, q), max(p, q), owner)
         region, group = _STRIP_OF_FOLD[kind]
         if cuts is None:
             fold = b.curve(p, q, kind, owner)
@@ -268,15 +272,16 @@ def build_layout(
             ins = b.curve(inset_p, inset_q, CURVE_INSET)
             patches.append(SurfacePatch((fold, bis_q, -ins, -bis_p), region, group, **tags))
             return [ins]
-        cut = cuts.setdefault(fold_key, {})
-        if "points" not in cut:
-            cut["points"] = {
+        fold_key = (min(p, q), max(p, q), owner)
+        if fold_key not in cut_points:
+            distance = cuts[fold_key]
+            cut_points[fold_key] = {
                 end: b.point(
-                    x[end] + cut[end] * (x[other] - x[end]) / np.linalg.norm(x[other] - x[end])
+                    x[end] + distance[end] * (x[other] - x[end]) / np.linalg.norm(x[other] - x[end])
                 )
                 for end, other in ((p, q), (q, p))
             }
-        a_p, a_q = cut["points"][p], cut["points"][q]
+        a_p, a_q = cut_points[fold_key][p], cut_points[fold_key][q]
         direction = b.points[inset_q] - b.points[inset_p]
         direction = direction / np.linalg.norm(direction)
 
@@ -399,7 +404,9 @@ def build_layout(
     )
 
 
-def _strip_cuts(assembly, facets, half: float, strip_end: float, mountain: str) -> dict:
+def _strip_cuts(
+    assembly, facets, bar_kind: dict, half: float, strip_end: float, mountain: str
+) -> dict:
     """Distance [m] of the cut from each end of every fold line: ``{fold key: {end: d}}``.
 
     ``d = (w/2) cot(alpha/2) + strip_end`` with the smallest corner angle ``alpha`` at that
@@ -407,10 +414,6 @@ def _strip_cuts(assembly, facets, half: float, strip_end: float, mountain: str) 
     every one of them beyond its bisector's foot.
     """
     x = assembly.structure.nodes
-    st = assembly.structure
-    bar_kind = {
-        (min(a, b), max(a, b)): int(k) for (a, b), k in zip(st.bars, st.bar_category, strict=True)
-    }
     cuts: dict[tuple, dict[int, float]] = {}
 
     def add(p, q, alpha_p, alpha_q, owner):
