@@ -87,6 +87,7 @@ def add_layout(
     strip_along: float | None = None,
     n_across: int = 1,
     vertex_size: float | None = None,
+    strip_end_size: float | None = None,
 ) -> dict[str, int]:
     """Add the layout to the current Gmsh model; returns physical group name -> tag (dim 2).
 
@@ -109,6 +110,9 @@ def add_layout(
         "Bump"): ``vertex_size`` at both ends, ``strip_along`` in the middle, i.e. the
         size grows about linearly with the distance from a vertex; the plate interiors
         grade from ``vertex_size`` at their corners.  ``None``: uniform along.
+    strip_end_size : float, optional
+        Largest element size in the unstructured strip ends [m]; ``None``: the band's
+        size across, ``(w/2) / n_across``.
     """
     geo = gmsh.model.geo
     for i, (x, y, z) in enumerate(layout.points):
@@ -180,7 +184,7 @@ def add_layout(
         h_strip if strip_along is None else min(strip_along, h),
         grading,
         vertex_size if strip_along is not None else None,
-        end_size=h_across,
+        end_size=h_across if strip_end_size is None else strip_end_size,
     )
     return tags
 

@@ -79,6 +79,13 @@ class MeshOptions:
         bisector, ``(w/2) / sin(alpha/2)`` = 2.9 mm at a 20 degree corner); the band in
         between grades from that size to ``strip_along``.  ``None`` (default): whole
         structured half strips.  ``docs/shell_fe_snap.md``, "Tenth round".
+    strip_end_size : float or None
+        With ``strip_end``: the largest element size in the unstructured ends [m]
+        (graded to ``vertex_size`` at the vertex as before).  ``None`` (default): the
+        band's size across, ``(w/2) / n_across_half``.  A value decouples the ends from
+        the bands, so that the bands can be refined across without refining the ends
+        (which F_snap of the snap scene hardly depends on: ``docs/shell_fe_snap.md``,
+        "Eleventh round"); the bands still grade along from their own size across.
     """
 
     strip_width: float = 1.0e-3
@@ -89,6 +96,7 @@ class MeshOptions:
     strip_along: float | None = None
     vertex_size: float | None = None
     strip_end: float | None = None
+    strip_end_size: float | None = None
 
     def __post_init__(self) -> None:
         for name in ("strip_width", "h", "grading"):
@@ -111,6 +119,11 @@ class MeshOptions:
             raise ValueError(f"strip_end must be None or a finite number > 0, got {se!r}")
         if se is not None and sa is None:
             raise ValueError("strip_end needs strip_along (structured strips)")
+        es = self.strip_end_size
+        if es is not None and not (isinstance(es, int | float) and math.isfinite(es) and es > 0):
+            raise ValueError(f"strip_end_size must be None or a finite number > 0, got {es!r}")
+        if es is not None and se is None:
+            raise ValueError("strip_end_size needs strip_end (unstructured strip ends)")
         if self.mountain not in MOUNTAIN_MODES:
             raise ValueError(f"mountain must be one of {MOUNTAIN_MODES}, got {self.mountain!r}")
 
@@ -281,6 +294,7 @@ def mesh_assembly(assembly: KreslingAssembly, options: MeshOptions | None = None
             strip_along=options.strip_along,
             n_across=options.n_across_half,
             vertex_size=options.vertex_size,
+            strip_end_size=options.strip_end_size,
         )
         gmsh.model.mesh.generate(2)
         raw = extract_mesh(gmsh, layout)

@@ -446,6 +446,7 @@ def snap_scene(
     grading: float = 0.5,
     membrane: str = "bar",
     strip_end: float | None = None,
+    strip_end_size: float | None = None,
     comm=None,
 ):
     """Mesh, sections, membrane and supports of the snap of one module at state (1).
@@ -487,6 +488,7 @@ def snap_scene(
                 vertex_size=vertex_size,
                 grading=grading,
                 strip_end=strip_end,
+                strip_end_size=strip_end_size,
             ),
         )
         if membrane == "bar":
@@ -596,6 +598,7 @@ def kresling_snap_fe(
     grading: float = 0.5,
     membrane: str = "bar",
     strip_end: float | None = None,
+    strip_end_size: float | None = None,
     options=None,
     newton=None,
     arc=None,
@@ -644,6 +647,9 @@ def kresling_snap_fe(
         Unstructured, isotropically graded ends of the half strips at the ring vertices
         (:class:`meshes.surface.MeshOptions` ``strip_end`` [m]; needs ``strip_along``).
         ``None`` (default): whole structured half strips, the meshes of the stored paths.
+    strip_end_size : float, optional
+        Largest element size in those ends [m] (``MeshOptions.strip_end_size``; needs
+        ``strip_end``); ``None``: the bands' size across.
     branch_switching : bool
         Where the followed branch loses stability (a negative pivot) or the arc length
         fails at its smallest arc length, go on from the stable state at the same
@@ -733,6 +739,8 @@ def kresling_snap_fe(
     }
     if strip_end is not None:  # absent otherwise: the checkpoints of earlier runs stay valid
         scene_settings["strip_end"] = strip_end
+    if strip_end_size is not None:
+        scene_settings["strip_end_size"] = strip_end_size
     sm, materials, bar_membrane, fixes, _load, centre, km, n_vertices, tags = snap_scene(
         design, u_first, **scene_settings, comm=comm
     )

@@ -436,3 +436,61 @@ def test_strip_ends_make_the_elements_at_the_ring_vertices_small_in_every_direct
         MeshOptions(strip_end=5e-4)  # needs strip_along
     with pytest.raises(ValueError, match="strip_end must be in"):
         build_layout(asm, 1e-3, strip_end=10e-3)
+
+
+def test_strip_end_size_coarsens_the_ends_and_leaves_the_bands_alone():
+    """``strip_end_size``: the ends at a ring vertex get elements up to that size while
+    the bands keep their elements across; ``None`` and the band's size across give the
+    same mesh, bit for bit."""
+    d = KreslingDesign.from_mm(8, 30, 30, 0.8)
+    base = dict(
+        strip_width=1e-3,
+        h=32e-3,
+        min_elements_across=8,  # four elements, 0.125 mm, across each half strip
+        strip_along=16e-3,
+        vertex_size=62.5e-6,
+        strip_end=5e-4,
+    )
+    meshes = {
+        es: mesh_modules(d, [1], MeshOptions(strip_end_size=es, **base))
+        for es in (None, 0.125e-3, 0.5e-3)
+    }
+    default, coarse = meshes[None], meshes[0.5e-3]
+    assert np.array_equal(default.points, meshes[0.125e-3].points)
+    assert np.array_equal(default.triangles, meshes[0.125e-3].triangles)
+    crease = [code for code, name in REGION_NAMES.items() if name.startswith("crease")]
+
+    def near_ring_vertices(m, radius):
+        ring = np.setdiff1d(m.node_vertex, m.node_vertex[m.assembly.ring_centres])
+        near = np.zeros(len(m.points), dtype=bool)
+        for v in ring:
+            near |= np.linalg.norm(m.points - m.points[v], axis=1) < radius
+        return near
+
+    def longest_crease_edge_near_ring_vertices(m):
+        # every half strip end reaches at least 0.91 mm from its vertex along the fold
+        # line: crease triangles within 0.9 mm of a ring vertex lie in the ends
+        near = near_ring_vertices(m, 0.9e-3)
+        tri = m.triangles[np.isin(m.region, crease) & near[m.triangles].all(axis=1)]
+        p = m.points
+        edges = [p[tri[:, a]] - p[tri[:, b]] for a, b in ((0, 1), (1, 2), (2, 0))]
+        return max(float(np.linalg.norm(e, axis=1).max()) for e in edges)
+
+    def band_middles(m):
+        # the ends reach at most 3.34 mm from their vertex (the 20.1 degree corners)
+        far = ~near_ring_vertices(m, 3.5e-3)
+        tri = m.triangles[np.isin(m.region, crease) & far[m.triangles].all(axis=1)]
+        return np.sort(np.round(m.points[tri].mean(axis=1), 12), axis=0)
+
+    assert longest_crease_edge_near_ring_vertices(default) < 1.5 * 0.125e-3
+    assert 2 * 0.125e-3 < longest_crease_edge_near_ring_vertices(coarse) < 1.5 * 0.5e-3
+    assert len(coarse.triangles) < 0.6 * len(default.triangles)
+    assert coarse.areas().sum() == pytest.approx(default.areas().sum(), rel=1e-12)
+    assert np.allclose(coarse.points[coarse.node_vertex], coarse.assembly.structure.nodes, atol=0)
+    middles = band_middles(default)
+    assert len(middles) > 1000
+    assert np.array_equal(middles, band_middles(coarse))
+    with pytest.raises(ValueError, match="strip_end_size needs strip_end"):
+        MeshOptions(strip_along=16e-3, strip_end_size=5e-4)
+    with pytest.raises(ValueError, match="strip_end_size must be"):
+        MeshOptions(strip_along=16e-3, strip_end=5e-4, strip_end_size=-1.0)
