@@ -19,6 +19,12 @@ Run (serial; ``OMP_NUM_THREADS=1``):
   (default levels 24 12 6 mm with 1 2 4 elements across each half strip, the arc length to
   ``F`` (default 0.3) of the stroke; ``MM``: unstructured strip ends, ``MeshOptions.strip_end``;
   ``docs/shell_fe_snap.md``, "Ninth round" and "Tenth round").
+* ``PYTHONPATH=. python benchmarks/bench_shell_snap.py fsnap --bands [--design N lam L0]
+  [--stroke-factor F] [--strip-along MM] [--strip-end MM] [--strip-end-size MM] [--vertex-size MM]
+  [k ...]`` - the crease bands refined across only (default ``k`` = 1 2 4 8 elements across each
+  half strip; strip_along 16 mm, strip ends 0.5 mm with elements of 0.5 mm, ``--strip-end-size``;
+  the arc length to ``F``, default 0.3, of the stroke; ``docs/shell_fe_snap.md``, "Eleventh
+  round").
 * ``PYTHONPATH=. python benchmarks/bench_shell_snap.py snap [graded] [h_mm] [N lam L0 ...] [--out
   DIR] [--checkpoint-dir DIR] [--stroke-factor F] [--max-switches M] [--max-steps S]
   [--vertex-size MM] [--grading G] [--across K] [--strip-end MM] [--progress]`` (``graded``: the
@@ -297,6 +303,56 @@ def fsnap_self_similar(
     _print_extrapolation(levels)
 
 
+def fsnap_bands(
+    across_counts,
+    design=(8, 0.8, 30.0),
+    stroke_factor=0.3,
+    strip_along_mm=16.0,
+    strip_end_mm=0.5,
+    strip_end_size_mm=0.5,
+    vertex_size_mm=None,
+) -> None:
+    """F_snap of ``design`` with the crease bands refined across only: ``k`` elements across
+    each half strip for every ``k`` of ``across_counts``, ``strip_along``, the unstructured
+    strip ends (``strip_end_mm``, their element size ``strip_end_size_mm``) and the vertex
+    size (default ``DEFAULT_VERTEX_SIZE``) the same on every level; the arc length of the
+    snap (40 target steps to ``stroke_factor`` of the stroke, at most 4 branch switches, the
+    path's own F_snap).  One Markdown row per level, then the estimates of
+    :func:`_print_extrapolation` over the size across ``(w/2) / k`` [mm]."""
+    from bar_hinge.design import KreslingDesign
+    from shell_fe.kresling_scene import DEFAULT_VERTEX_SIZE
+    from shell_fe.kresling_snap_nl import kresling_snap_fe
+
+    N, lam, L0 = design
+    d = KreslingDesign.from_mm(N, R_MM, L0, lam)
+    vertex = DEFAULT_VERTEX_SIZE if vertex_size_mm is None else vertex_size_mm * 1e-3
+    print(f"design ({N}, {lam:g}, {L0:g}), R = {R_MM:g} mm, bands refined across, "
+          f"strip_along {strip_along_mm:g} mm, strip ends {strip_end_mm:g} mm at "
+          f"{strip_end_size_mm:g} mm, vertex size {vertex * 1e3:g} mm, arc length to "
+          f"{stroke_factor:g} of the stroke")  # fmt: skip
+    print("| elements across a half strip | size across [mm] | DOFs | F_snap [N] | u at F_snap "
+          "[mm] | switches before F_snap | time [s] | peak memory [GB] |")  # fmt: skip
+    print("|---|---|---|---|---|---|---|---|")
+    levels = []
+    for k in across_counts:
+        t0 = time.perf_counter()
+        r = kresling_snap_fe(d, stroke_factor=stroke_factor, n_steps=40, h=48e-3,
+                             strip_along=strip_along_mm * 1e-3, min_elements_across=2 * k,
+                             vertex_size=vertex, max_switches=4, allow_partial=True,
+                             strip_end=strip_end_mm * 1e-3,
+                             strip_end_size=strip_end_size_mm * 1e-3)  # fmt: skip
+        dt = time.perf_counter() - t0
+        before = sum(1 for sw in r.switches if sw["u_mm"] * 1e-3 < r.u_snap)
+        levels.append((0.5 / k, r.F_snap))
+        peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024.0  # KiB
+        print(
+            f"| {k} | {0.5 / k:g} | {r.n_dofs} | {r.F_snap:.5f} | {r.u_snap * 1e3:.2f} | "
+            f"{before} | {dt:.0f} | {peak / 1e9:.2f} |",
+            flush=True,
+        )
+    _print_extrapolation(levels)
+
+
 class Extrapolation(NamedTuple):
     """Estimates of the mesh limit of F_snap [N] over levels of ``strip_along``."""
 
@@ -399,6 +455,18 @@ def main() -> None:
             i = rest.index("--design")
             design = (int(rest[i + 1]), float(rest[i + 2]), float(rest[i + 3]))
             del rest[i : i + 4]
+        if "--bands" in rest:
+            rest.remove("--bands")
+            flags = _pop_flags(rest, ("--stroke-factor", "--strip-along", "--strip-end",
+                                      "--strip-end-size", "--vertex-size"))  # fmt: skip
+            vertex = flags.get("--vertex-size")
+            fsnap_bands([int(a) for a in rest] or [1, 2, 4, 8], design,
+                        float(flags.get("--stroke-factor", 0.3)),
+                        float(flags.get("--strip-along", 16.0)),
+                        float(flags.get("--strip-end", 0.5)),
+                        float(flags.get("--strip-end-size", 0.5)),
+                        None if vertex is None else float(vertex))  # fmt: skip
+            return
         if "--self-similar" in rest:
             rest.remove("--self-similar")
             flags = _pop_flags(rest, ("--stroke-factor", "--strip-end"))
