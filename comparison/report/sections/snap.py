@@ -169,11 +169,11 @@ def build(ctx: Context) -> Section | None:
         "an energy descent finds (branch switching: a jump of the force at fixed "
         "shortening). F_min &lt; 0: bistable; u_state0: where the force is 0 again "
         "(the stable state (0)). The FE values are not mesh-converged: for (8, 0.8, 30) "
-        "F_snap on this mesh is 7.9-10.1 % above the extrapolations of three families of "
-        "meshes refined along and across the crease strips (3.48-3.55 N; the finest "
-        "levels with a peak 3.59 N; the error lives across the valley and facet-polygon "
-        "bands, and it is not shown to converge), so the FE F_snap values here are upper "
-        "bounds (<code>docs/shell_fe_snap.md</code>, ninth to eleventh rounds).</p>",
+        "F_snap on this mesh is 10.5 % above the finest level run (3.47 N, eight elements "
+        "across each half crease band); the error lives across the valley and "
+        "facet-polygon bands and refining them does not converge, so the FE F_snap values "
+        "here are upper bounds (<code>docs/shell_fe_snap.md</code>, ninth to eleventh "
+        "rounds).</p>",
         html_table(summary),
         f'<img src="{img}" alt="force against shortening, shell FE and bar-hinge">',
         "<h3>Stored FE paths: the check that they apply</h3>",
