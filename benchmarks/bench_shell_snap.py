@@ -291,16 +291,21 @@ def fsnap_self_similar(
         r = kresling_snap_fe(d, stroke_factor=stroke_factor, n_steps=40, h=48e-3,
                              strip_along=sa * 1e-3, min_elements_across=2 * k, max_switches=4,
                              allow_partial=True, strip_end=end)  # fmt: skip
-        dt = time.perf_counter() - t0
-        before = sum(1 for sw in r.switches if sw["u_mm"] * 1e-3 < r.u_snap)
         levels.append((sa, r.F_snap))
-        peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024.0  # KiB
-        print(
-            f"| {sa:g} | {k} | {r.n_dofs} | {r.F_snap:.5f} | {r.u_snap * 1e3:.2f} | {before} | "
-            f"{dt:.0f} | {peak / 1e9:.2f} |",
-            flush=True,
-        )
+        _print_level_row(f"| {sa:g} | {k} ", r, time.perf_counter() - t0)
     _print_extrapolation(levels)
+
+
+def _print_level_row(lead: str, r, seconds: float) -> None:
+    """One Markdown row of an F_snap level: ``lead`` (its first cells), then DOFs, F_snap,
+    its shortening, the branch switches before it, the time and the peak memory."""
+    before = sum(1 for sw in r.switches if sw["u_mm"] * 1e-3 < r.u_snap)
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024.0  # KiB
+    print(
+        f"{lead}| {r.n_dofs} | {r.F_snap:.5f} | {r.u_snap * 1e3:.2f} | {before} | "
+        f"{seconds:.0f} | {peak / 1e9:.2f} |",
+        flush=True,
+    )
 
 
 def fsnap_bands(
@@ -341,15 +346,8 @@ def fsnap_bands(
                              vertex_size=vertex, max_switches=4, allow_partial=True,
                              strip_end=strip_end_mm * 1e-3,
                              strip_end_size=strip_end_size_mm * 1e-3)  # fmt: skip
-        dt = time.perf_counter() - t0
-        before = sum(1 for sw in r.switches if sw["u_mm"] * 1e-3 < r.u_snap)
         levels.append((0.5 / k, r.F_snap))
-        peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024.0  # KiB
-        print(
-            f"| {k} | {0.5 / k:g} | {r.n_dofs} | {r.F_snap:.5f} | {r.u_snap * 1e3:.2f} | "
-            f"{before} | {dt:.0f} | {peak / 1e9:.2f} |",
-            flush=True,
-        )
+        _print_level_row(f"| {k} | {0.5 / k:g} ", r, time.perf_counter() - t0)
     _print_extrapolation(levels)
 
 
