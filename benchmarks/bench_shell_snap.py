@@ -267,45 +267,21 @@ def fsnap_self_similar(
     """F_snap of ``design`` on a self-similar sequence: ``strip_along`` and the element size
     across the crease strips refined together (``k = strip_along_0 / strip_along`` elements
     across each half strip, ``strip_along_0`` the first level, which has one); the arc length
-    of the snap (40 target steps to ``stroke_factor`` of the stroke, at most 4 branch
-    switches, the path's own F_snap), the vertex size ``DEFAULT_VERTEX_SIZE`` on every level;
+    of :func:`_arc_length_level`, the vertex size ``DEFAULT_VERTEX_SIZE`` on every level;
     ``strip_end_mm``: the unstructured strip ends of ``meshes.surface.MeshOptions``.  One
     Markdown row per level, then the estimates of :func:`_print_extrapolation`."""
-    from bar_hinge.design import KreslingDesign
-    from shell_fe.kresling_snap_nl import kresling_snap_fe
-
-    N, lam, L0 = design
-    d = KreslingDesign.from_mm(N, R_MM, L0, lam)
     ends = "whole bands" if strip_end_mm is None else f"strip ends {strip_end_mm:g} mm"
-    print(f"design ({N}, {lam:g}, {L0:g}), R = {R_MM:g} mm, self-similar levels, {ends}, arc "
-          f"length to {stroke_factor:g} of the stroke")  # fmt: skip
-    print("| strip_along [mm] | elements across a half strip | DOFs | F_snap [N] | u at F_snap "
-          "[mm] | switches before F_snap | time [s] | peak memory [GB] |")  # fmt: skip
-    print("|---|---|---|---|---|---|---|---|")
+    d = _print_level_header(design, f"self-similar levels, {ends}", stroke_factor,
+                            "| strip_along [mm] | elements across a half strip ")  # fmt: skip
     levels = []
     first = strip_alongs_mm[0]
+    end = None if strip_end_mm is None else strip_end_mm * 1e-3
     for sa in strip_alongs_mm:
         k = round(first / sa)
-        t0 = time.perf_counter()
-        end = None if strip_end_mm is None else strip_end_mm * 1e-3
-        r = kresling_snap_fe(d, stroke_factor=stroke_factor, n_steps=40, h=48e-3,
-                             strip_along=sa * 1e-3, min_elements_across=2 * k, max_switches=4,
-                             allow_partial=True, strip_end=end)  # fmt: skip
-        levels.append((sa, r.F_snap))
-        _print_level_row(f"| {sa:g} | {k} ", r, time.perf_counter() - t0)
+        f = _arc_length_level(d, stroke_factor, f"| {sa:g} | {k} ", strip_along=sa * 1e-3,
+                              min_elements_across=2 * k, strip_end=end)  # fmt: skip
+        levels.append((sa, f))
     _print_extrapolation(levels)
-
-
-def _print_level_row(lead: str, r, seconds: float) -> None:
-    """One Markdown row of an F_snap level: ``lead`` (its first cells), then DOFs, F_snap,
-    its shortening, the branch switches before it, the time and the peak memory."""
-    before = sum(1 for sw in r.switches if sw["u_mm"] * 1e-3 < r.u_snap)
-    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024.0  # KiB
-    print(
-        f"{lead}| {r.n_dofs} | {r.F_snap:.5f} | {r.u_snap * 1e3:.2f} | {before} | "
-        f"{seconds:.0f} | {peak / 1e9:.2f} |",
-        flush=True,
-    )
 
 
 def fsnap_bands(
@@ -320,35 +296,65 @@ def fsnap_bands(
     """F_snap of ``design`` with the crease bands refined across only: ``k`` elements across
     each half strip for every ``k`` of ``across_counts``, ``strip_along``, the unstructured
     strip ends (``strip_end_mm``, their element size ``strip_end_size_mm``) and the vertex
-    size (default ``DEFAULT_VERTEX_SIZE``) the same on every level; the arc length of the
-    snap (40 target steps to ``stroke_factor`` of the stroke, at most 4 branch switches, the
-    path's own F_snap).  One Markdown row per level, then the estimates of
+    size (default ``DEFAULT_VERTEX_SIZE``) the same on every level; the arc length of
+    :func:`_arc_length_level`.  One Markdown row per level, then the estimates of
     :func:`_print_extrapolation` over the size across ``(w/2) / k`` [mm]."""
-    from bar_hinge.design import KreslingDesign
     from shell_fe.kresling_scene import DEFAULT_VERTEX_SIZE
-    from shell_fe.kresling_snap_nl import kresling_snap_fe
 
-    N, lam, L0 = design
-    d = KreslingDesign.from_mm(N, R_MM, L0, lam)
     vertex = DEFAULT_VERTEX_SIZE if vertex_size_mm is None else vertex_size_mm * 1e-3
-    print(f"design ({N}, {lam:g}, {L0:g}), R = {R_MM:g} mm, bands refined across, "
-          f"strip_along {strip_along_mm:g} mm, strip ends {strip_end_mm:g} mm at "
-          f"{strip_end_size_mm:g} mm, vertex size {vertex * 1e3:g} mm, arc length to "
-          f"{stroke_factor:g} of the stroke")  # fmt: skip
-    print("| elements across a half strip | size across [mm] | DOFs | F_snap [N] | u at F_snap "
-          "[mm] | switches before F_snap | time [s] | peak memory [GB] |")  # fmt: skip
-    print("|---|---|---|---|---|---|---|---|")
+    what = (f"bands refined across, strip_along {strip_along_mm:g} mm, strip ends "
+            f"{strip_end_mm:g} mm at {strip_end_size_mm:g} mm, vertex size "
+            f"{vertex * 1e3:g} mm")  # fmt: skip
+    d = _print_level_header(design, what, stroke_factor,
+                            "| elements across a half strip | size across [mm] ")  # fmt: skip
     levels = []
     for k in across_counts:
-        t0 = time.perf_counter()
-        r = kresling_snap_fe(d, stroke_factor=stroke_factor, n_steps=40, h=48e-3,
-                             strip_along=strip_along_mm * 1e-3, min_elements_across=2 * k,
-                             vertex_size=vertex, max_switches=4, allow_partial=True,
-                             strip_end=strip_end_mm * 1e-3,
-                             strip_end_size=strip_end_size_mm * 1e-3)  # fmt: skip
-        levels.append((0.5 / k, r.F_snap))
-        _print_level_row(f"| {k} | {0.5 / k:g} ", r, time.perf_counter() - t0)
+        f = _arc_length_level(d, stroke_factor, f"| {k} | {0.5 / k:g} ",
+                              strip_along=strip_along_mm * 1e-3, min_elements_across=2 * k,
+                              vertex_size=vertex, strip_end=strip_end_mm * 1e-3,
+                              strip_end_size=strip_end_size_mm * 1e-3)  # fmt: skip
+        levels.append((0.5 / k, f))
     _print_extrapolation(levels)
+
+
+#: The columns of an arc-length F_snap level after its own first ones.
+_LEVEL_COLUMNS = ("DOFs", "F_snap [N]", "u at F_snap [mm]", "switches before F_snap",
+                  "time [s]", "peak memory [GB]")  # fmt: skip
+
+
+def _print_level_header(design, what: str, stroke_factor: float, lead: str):
+    """Print the title and the Markdown header of a level study (``lead``: its own first
+    columns); returns the :class:`bar_hinge.design.KreslingDesign` of ``design``."""
+    from bar_hinge.design import KreslingDesign
+
+    N, lam, L0 = design
+    print(f"design ({N}, {lam:g}, {L0:g}), R = {R_MM:g} mm, {what}, arc length to "
+          f"{stroke_factor:g} of the stroke")  # fmt: skip
+    print(lead + "".join(f"| {c} " for c in _LEVEL_COLUMNS) + "|")
+    print("|---" * (lead.count("|") + len(_LEVEL_COLUMNS)) + "|")
+    return KreslingDesign.from_mm(N, R_MM, L0, lam)
+
+
+def _arc_length_level(d, stroke_factor: float, lead: str, **mesh) -> float:
+    """F_snap [N] of one level: the snap's arc length (40 target steps to ``stroke_factor``
+    of the stroke, at most 4 branch switches, ``allow_partial``, the path's own F_snap) on
+    the mesh of ``mesh`` (``kresling_snap_fe`` keywords; ``h`` 48 mm, inert on graded
+    meshes); prints its Markdown row after the cells ``lead``: DOFs, F_snap, its
+    shortening, the branch switches before it, the time and the peak memory."""
+    from shell_fe.kresling_snap_nl import kresling_snap_fe
+
+    t0 = time.perf_counter()
+    r = kresling_snap_fe(d, stroke_factor=stroke_factor, n_steps=40, h=48e-3, max_switches=4,
+                         allow_partial=True, **mesh)  # fmt: skip
+    seconds = time.perf_counter() - t0
+    before = sum(1 for sw in r.switches if sw["u_mm"] * 1e-3 < r.u_snap)
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024.0  # KiB
+    print(
+        f"{lead}| {r.n_dofs} | {r.F_snap:.5f} | {r.u_snap * 1e3:.2f} | {before} | "
+        f"{seconds:.0f} | {peak / 1e9:.2f} |",
+        flush=True,
+    )
+    return r.F_snap
 
 
 class Extrapolation(NamedTuple):

@@ -480,7 +480,8 @@ def test_strip_end_size_coarsens_the_ends_and_leaves_the_bands_alone():
         # the ends reach at most 3.34 mm from their vertex (the 20.1 degree corners)
         far = ~near_ring_vertices(m, 3.5e-3)
         tri = m.triangles[np.isin(m.region, crease) & far[m.triangles].all(axis=1)]
-        return np.sort(np.round(m.points[tri].mean(axis=1), 12), axis=0)
+        centroids = np.round(m.points[tri].mean(axis=1), 12)
+        return centroids[np.lexsort(centroids.T[::-1])]  # rows in lexicographic order
 
     assert longest_crease_edge_near_ring_vertices(default) < 1.5 * 0.125e-3
     assert 2 * 0.125e-3 < longest_crease_edge_near_ring_vertices(coarse) < 1.5 * 0.5e-3

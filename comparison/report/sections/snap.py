@@ -22,9 +22,9 @@ TITLE = "9. Axial snap-through: shell FE beside bar-hinge"
 #: The designs (N, lam, L0 mm) of the section; R = 30 mm.
 DESIGNS = ((8, 0.8, 30.0), (10, 0.9, 15.0), (8, 0.8, 15.0), (4, 0.7, 30.0))
 #: The FE mesh: h = 48 mm, strip_along = 24 mm, graded to the ring vertices (the mesh of
-#: the stored whole paths; not mesh-converged: for (8, 0.8, 30) its F_snap is 8.0-9.8 %
-#: above the extrapolations of two refinements along and across the crease strips,
-#: ``docs/shell_fe_snap.md``, "Ninth round" and "Tenth round").
+#: the stored whole paths; not mesh-converged: for (8, 0.8, 30) its F_snap is 10.5 %
+#: above the finest level run, and refining across the crease bands does not converge,
+#: ``docs/shell_fe_snap.md``, "Ninth round" to "Eleventh round").
 FE_H_MM = 48.0
 
 
