@@ -21,10 +21,17 @@ Run (serial; ``OMP_NUM_THREADS=1``):
   ``docs/shell_fe_snap.md``, "Ninth round" and "Tenth round").
 * ``PYTHONPATH=. python benchmarks/bench_shell_snap.py fsnap --bands [--design N lam L0]
   [--stroke-factor F] [--strip-along MM] [--strip-end MM] [--strip-end-size MM] [--vertex-size MM]
-  [k ...]`` - the crease bands refined across only (default ``k`` = 1 2 4 8 elements across each
-  half strip; strip_along 16 mm, strip ends 0.5 mm with elements of 0.5 mm, ``--strip-end-size``;
-  the arc length to ``F``, default 0.3, of the stroke; ``docs/shell_fe_snap.md``, "Eleventh
-  round").
+  [--drilling D] [k ...]`` - the crease bands refined across only (default ``k`` = 1 2 4 8
+  elements across each half strip; strip_along 16 mm, strip ends 0.5 mm with elements of 0.5 mm,
+  ``--strip-end-size``; the arc length to ``F``, default 0.3, of the stroke;
+  ``docs/shell_fe_snap.md``, "Eleventh round"; ``D``: the shell options' ``drilling_factor``,
+  default that of ``KRESLING_OPTIONS``, "Twelfth round").
+* ``PYTHONPATH=. python benchmarks/bench_shell_snap.py fsnap --bands --displacement U_MM STEPS
+  [--design N lam L0] [--strip-along MM] [--strip-end MM] [--strip-end-size MM] [--drilling D]
+  [k ...]`` - the force at the same shortenings on the bands levels (default ``k`` = 1 2 4):
+  displacement control in ``STEPS`` uniform steps to ``U_MM`` mm on every level, the force at
+  every step, the negative pivots and the change from level to level (``docs/shell_fe_snap.md``,
+  "Twelfth round").
 * ``PYTHONPATH=. python benchmarks/bench_shell_snap.py snap [graded] [h_mm] [N lam L0 ...] [--out
   DIR] [--checkpoint-dir DIR] [--stroke-factor F] [--max-switches M] [--max-steps S]
   [--vertex-size MM] [--grading G] [--across K] [--strip-end MM] [--progress]`` (``graded``: the
@@ -49,6 +56,7 @@ Run (serial; ``OMP_NUM_THREADS=1``):
 
 from __future__ import annotations
 
+import itertools
 import resource
 import sys
 import time
@@ -292,19 +300,22 @@ def fsnap_bands(
     strip_end_mm=0.5,
     strip_end_size_mm=0.5,
     vertex_size_mm=None,
+    drilling_factor=None,
 ) -> None:
     """F_snap of ``design`` with the crease bands refined across only: ``k`` elements across
     each half strip for every ``k`` of ``across_counts``, ``strip_along``, the unstructured
     strip ends (``strip_end_mm``, their element size ``strip_end_size_mm``) and the vertex
     size (default ``DEFAULT_VERTEX_SIZE``) the same on every level; the arc length of
-    :func:`_arc_length_level`.  One Markdown row per level, then the estimates of
-    :func:`_print_extrapolation` over the size across ``(w/2) / k`` [mm]."""
+    :func:`_arc_length_level`; ``drilling_factor``: that of the shell options instead of
+    the snap's default (:func:`_snap_options`).  One Markdown row per level, then the
+    estimates of :func:`_print_extrapolation` over the size across ``(w/2) / k`` [mm]."""
     from shell_fe.kresling_scene import DEFAULT_VERTEX_SIZE
 
     vertex = DEFAULT_VERTEX_SIZE if vertex_size_mm is None else vertex_size_mm * 1e-3
     what = (f"bands refined across, strip_along {strip_along_mm:g} mm, strip ends "
             f"{strip_end_mm:g} mm at {strip_end_size_mm:g} mm, vertex size "
-            f"{vertex * 1e3:g} mm")  # fmt: skip
+            f"{vertex * 1e3:g} mm, drilling factor "
+            f"{_snap_options(drilling_factor).drilling_factor:g}")  # fmt: skip
     d = _print_level_header(design, what, stroke_factor,
                             "| elements across a half strip | size across [mm] ")  # fmt: skip
     levels = []
@@ -312,9 +323,77 @@ def fsnap_bands(
         f = _arc_length_level(d, stroke_factor, f"| {k} | {0.5 / k:g} ",
                               strip_along=strip_along_mm * 1e-3, min_elements_across=2 * k,
                               vertex_size=vertex, strip_end=strip_end_mm * 1e-3,
-                              strip_end_size=strip_end_size_mm * 1e-3)  # fmt: skip
+                              strip_end_size=strip_end_size_mm * 1e-3,
+                              options=_snap_options(drilling_factor))  # fmt: skip
         levels.append((0.5 / k, f))
     _print_extrapolation(levels)
+
+
+def _snap_options(drilling_factor=None):
+    """The snap's shell options (``KRESLING_OPTIONS``), with ``drilling_factor`` if given."""
+    from dataclasses import replace
+
+    from shell_fe.kresling_bend import KRESLING_OPTIONS
+
+    if drilling_factor is None:
+        return KRESLING_OPTIONS
+    return replace(KRESLING_OPTIONS, drilling_factor=drilling_factor)
+
+
+def fsnap_bands_fixed(
+    across_counts,
+    u_end_mm: float,
+    n_steps: int,
+    design=(8, 0.8, 30.0),
+    strip_along_mm=16.0,
+    strip_end_mm=0.5,
+    strip_end_size_mm=0.5,
+    drilling_factor=None,
+) -> None:
+    """The force at the same shortenings on the levels of :func:`fsnap_bands`: displacement
+    control of the top plate in ``n_steps`` uniform steps to ``u_end_mm`` [mm] on every
+    level (no interpolation between levels, every state's negative pivots).  One Markdown
+    row per level: DOFs, the force at every step [N], the largest number of negative
+    pivots, the time; a level whose steps fail prints the failure and the next level runs.
+    Then the change from one level to the next at every step [%].  ``drilling_factor`` as
+    in :func:`fsnap_bands`."""
+    from bar_hinge.design import KreslingDesign
+    from shell_fe.kresling_scene import DEFAULT_VERTEX_SIZE
+    from shell_fe.kresling_snap_nl import kresling_snap_fe
+    from shell_fe.solve import SolverError
+
+    N, lam, L0 = design
+    d = KreslingDesign.from_mm(N, R_MM, L0, lam)
+    stroke_mm = 1e3 * (d.module_length(1) - d.module_length(0))
+    factor = u_end_mm / stroke_mm
+    shortenings = [u_end_mm * (i + 1) / n_steps for i in range(n_steps)]
+    print(f"design ({N}, {lam:g}, {L0:g}), R = {R_MM:g} mm, bands refined across, strip_along "
+          f"{strip_along_mm:g} mm, strip ends {strip_end_mm:g} mm at {strip_end_size_mm:g} mm, "
+          f"drilling factor {_snap_options(drilling_factor).drilling_factor:g}, "
+          f"displacement control in {n_steps} steps to {u_end_mm:g} mm")  # fmt: skip
+    head = "".join(f"| F at {u:.3f} mm [N] " for u in shortenings)
+    print(f"| elements across a half strip | DOFs {head}| most negative pivots | time [s] |")
+    print("|---" * (n_steps + 4) + "|")
+    forces = []
+    for k in across_counts:
+        t0 = time.perf_counter()
+        try:
+            r = kresling_snap_fe(d, method="displacement", stroke_factor=factor, n_steps=n_steps,
+                                 switch_fraction=0.5 * factor, h=48e-3,
+                                 strip_along=strip_along_mm * 1e-3, min_elements_across=2 * k,
+                                 vertex_size=DEFAULT_VERTEX_SIZE, strip_end=strip_end_mm * 1e-3,
+                                 strip_end_size=strip_end_size_mm * 1e-3,
+                                 options=_snap_options(drilling_factor))  # fmt: skip
+        except SolverError as exc:
+            print(f"| {k} | failed after {time.perf_counter() - t0:.0f} s: {exc} |", flush=True)
+            continue
+        cells = "".join(f"| {f:.6f} " for f in r.force[1:])
+        print(f"| {k} | {r.n_dofs} {cells}| {int(r.negative_pivots.max())} "
+              f"| {time.perf_counter() - t0:.0f} |", flush=True)  # fmt: skip
+        forces.append((k, r.force[1:]))
+    for (k0, f0), (k1, f1) in itertools.pairwise(forces):
+        change = ", ".join(f"{100 * (b - a) / a:+.2f}" for a, b in zip(f0, f1, strict=True))
+        print(f"{k0} -> {k1} elements across: {change} %")
 
 
 #: The columns of an arc-length F_snap level after its own first ones.
@@ -459,17 +538,34 @@ def main() -> None:
             i = rest.index("--design")
             design = (int(rest[i + 1]), float(rest[i + 2]), float(rest[i + 3]))
             del rest[i : i + 4]
+        if "--bands" in rest and "--displacement" in rest:
+            rest.remove("--bands")
+            i = rest.index("--displacement")
+            u_end, n = float(rest[i + 1]), int(rest[i + 2])
+            del rest[i : i + 3]
+            flags = _pop_flags(rest, ("--strip-along", "--strip-end", "--strip-end-size",
+                                      "--drilling"))  # fmt: skip
+            drill = flags.get("--drilling")
+            fsnap_bands_fixed([int(a) for a in rest] or [1, 2, 4], u_end, n, design,
+                              float(flags.get("--strip-along", 16.0)),
+                              float(flags.get("--strip-end", 0.5)),
+                              float(flags.get("--strip-end-size", 0.5)),
+                              None if drill is None else float(drill))  # fmt: skip
+            return
         if "--bands" in rest:
             rest.remove("--bands")
             flags = _pop_flags(rest, ("--stroke-factor", "--strip-along", "--strip-end",
-                                      "--strip-end-size", "--vertex-size"))  # fmt: skip
+                                      "--strip-end-size", "--vertex-size",
+                                      "--drilling"))  # fmt: skip
             vertex = flags.get("--vertex-size")
+            drill = flags.get("--drilling")
             fsnap_bands([int(a) for a in rest] or [1, 2, 4, 8], design,
                         float(flags.get("--stroke-factor", 0.3)),
                         float(flags.get("--strip-along", 16.0)),
                         float(flags.get("--strip-end", 0.5)),
                         float(flags.get("--strip-end-size", 0.5)),
-                        None if vertex is None else float(vertex))  # fmt: skip
+                        None if vertex is None else float(vertex),
+                        None if drill is None else float(drill))  # fmt: skip
             return
         if "--self-similar" in rest:
             rest.remove("--self-similar")
