@@ -22,9 +22,10 @@ TITLE = "9. Axial snap-through: shell FE beside bar-hinge"
 #: The designs (N, lam, L0 mm) of the section; R = 30 mm.
 DESIGNS = ((8, 0.8, 30.0), (10, 0.9, 15.0), (8, 0.8, 15.0), (4, 0.7, 30.0))
 #: The FE mesh: h = 48 mm, strip_along = 24 mm, graded to the ring vertices (the mesh of
-#: the stored whole paths; not mesh-converged: for (8, 0.8, 30) its F_snap is 10.5 %
-#: above the finest level run, and refining across the crease bands does not converge,
-#: ``docs/shell_fe_snap.md``, "Ninth round" to "Eleventh round").
+#: the stored whole paths; not mesh-converged: for (8, 0.8, 30) its F_snap is 5.0 %
+#: above the value with a mesh error estimate of 1.0 %, 3.647 N, which needs a drilling
+#: factor of 100 in the elongated crease-band elements, ``docs/shell_fe_snap.md``,
+#: "Ninth round" to "Twelfth round").
 FE_H_MM = 48.0
 
 
@@ -169,11 +170,11 @@ def build(ctx: Context) -> Section | None:
         "an energy descent finds (branch switching: a jump of the force at fixed "
         "shortening). F_min &lt; 0: bistable; u_state0: where the force is 0 again "
         "(the stable state (0)). The FE values are not mesh-converged: for (8, 0.8, 30) "
-        "F_snap on this mesh is 10.5 % above the finest level run (3.47 N, eight elements "
-        "across each half crease band); the error lives across the valley and "
-        "facet-polygon bands and refining them does not converge, so the FE F_snap values "
-        "here are upper bounds (<code>docs/shell_fe_snap.md</code>, ninth to eleventh "
-        "rounds).</p>",
+        "F_snap on this mesh is 5.0 % above 3.647 N, the value of a mesh with a mesh error "
+        "estimate of 1.0 %; that study needs a drilling factor of 100 in the elongated "
+        "crease-band elements (with the default of 1, used here, refining across the bands "
+        "softens the valley folds without converging), so the FE F_snap values here are "
+        "upper bounds (<code>docs/shell_fe_snap.md</code>, ninth to twelfth rounds).</p>",
         html_table(summary),
         f'<img src="{img}" alt="force against shortening, shell FE and bar-hinge">',
         "<h3>Stored FE paths: the check that they apply</h3>",
