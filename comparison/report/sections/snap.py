@@ -23,7 +23,7 @@ TITLE = "9. Axial snap-through: shell FE beside bar-hinge"
 DESIGNS = ((8, 0.8, 30.0), (10, 0.9, 15.0), (8, 0.8, 15.0), (4, 0.7, 30.0))
 #: The FE mesh: h = 48 mm, strip_along = 24 mm, graded to the ring vertices (the mesh of
 #: the stored whole paths; not mesh-converged: for (8, 0.8, 30) its F_snap is 5.0 %
-#: above the value with a mesh error estimate of 1.0 %, 3.647 N, which needs a drilling
+#: above the value with a mesh error estimate of 0.9 %, 3.647 N, which needs a drilling
 #: factor of 100 in the elongated crease-band elements, ``docs/shell_fe_snap.md``,
 #: "Ninth round" to "Twelfth round").
 FE_H_MM = 48.0
@@ -171,7 +171,7 @@ def build(ctx: Context) -> Section | None:
         "shortening). F_min &lt; 0: bistable; u_state0: where the force is 0 again "
         "(the stable state (0)). The FE values are not mesh-converged: for (8, 0.8, 30) "
         "F_snap on this mesh is 5.0 % above 3.647 N, the value of a mesh with a mesh error "
-        "estimate of 1.0 %; that study needs a drilling factor of 100 in the elongated "
+        "estimate of 0.9 %; that study needs a drilling factor of 100 in the elongated "
         "crease-band elements (with the default of 1, used here, refining across the bands "
         "softens the valley folds without converging), so the FE F_snap values here are "
         "upper bounds (<code>docs/shell_fe_snap.md</code>, ninth to twelfth rounds).</p>",
