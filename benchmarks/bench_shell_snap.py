@@ -27,10 +27,11 @@ Run (serial; ``OMP_NUM_THREADS=1``):
   ``docs/shell_fe_snap.md``, "Eleventh round"; ``D``: the shell options' ``drilling_factor``,
   default that of ``KRESLING_OPTIONS``, "Twelfth round").
 * ``PYTHONPATH=. python benchmarks/bench_shell_snap.py fsnap --bands --displacement U_MM STEPS
-  [--design N lam L0] [--strip-along MM] [--strip-end MM] [--strip-end-size MM] [--drilling D]
-  [k ...]`` - the force at the same shortenings on the bands levels (default ``k`` = 1 2 4):
-  displacement control in ``STEPS`` uniform steps to ``U_MM`` mm on every level, the force at
-  every step, the negative pivots and the change from level to level (``docs/shell_fe_snap.md``,
+  [--design N lam L0] [--strip-along MM] [--strip-end MM] [--strip-end-size MM] [--vertex-size MM]
+  [--drilling D] [k ...]`` - the force at the same shortenings on the bands levels (default
+  ``k`` = 1 2 4): displacement control in ``STEPS`` uniform steps to ``U_MM`` mm on every
+  level, the force at every step, the negative pivots and the change from level to level
+  (``docs/shell_fe_snap.md``,
   "Twelfth round").
 * ``PYTHONPATH=. python benchmarks/bench_shell_snap.py snap [graded] [h_mm] [N lam L0 ...] [--out
   DIR] [--checkpoint-dir DIR] [--stroke-factor F] [--max-switches M] [--max-steps S]
@@ -307,37 +308,56 @@ def fsnap_bands(
     strip ends (``strip_end_mm``, their element size ``strip_end_size_mm``) and the vertex
     size (default ``DEFAULT_VERTEX_SIZE``) the same on every level; the arc length of
     :func:`_arc_length_level`; ``drilling_factor``: that of the shell options instead of
-    the snap's default (:func:`_snap_options`).  One Markdown row per level, then the
+    the snap's default (:class:`_BandLevels`).  One Markdown row per level, then the
     estimates of :func:`_print_extrapolation` over the size across ``(w/2) / k`` [mm]."""
-    from shell_fe.kresling_scene import DEFAULT_VERTEX_SIZE
-
-    vertex = DEFAULT_VERTEX_SIZE if vertex_size_mm is None else vertex_size_mm * 1e-3
-    what = (f"bands refined across, strip_along {strip_along_mm:g} mm, strip ends "
-            f"{strip_end_mm:g} mm at {strip_end_size_mm:g} mm, vertex size "
-            f"{vertex * 1e3:g} mm, drilling factor "
-            f"{_snap_options(drilling_factor).drilling_factor:g}")  # fmt: skip
-    d = _print_level_header(design, what, stroke_factor,
+    bands = _BandLevels(strip_along_mm, strip_end_mm, strip_end_size_mm, vertex_size_mm,
+                        drilling_factor)  # fmt: skip
+    d = _print_level_header(design, bands.title(), stroke_factor,
                             "| elements across a half strip | size across [mm] ")  # fmt: skip
     levels = []
     for k in across_counts:
-        f = _arc_length_level(d, stroke_factor, f"| {k} | {0.5 / k:g} ",
-                              strip_along=strip_along_mm * 1e-3, min_elements_across=2 * k,
-                              vertex_size=vertex, strip_end=strip_end_mm * 1e-3,
-                              strip_end_size=strip_end_size_mm * 1e-3,
-                              options=_snap_options(drilling_factor))  # fmt: skip
+        f = _arc_length_level(d, stroke_factor, f"| {k} | {0.5 / k:g} ", **bands.settings(k))
         levels.append((0.5 / k, f))
     _print_extrapolation(levels)
 
 
-def _snap_options(drilling_factor=None):
-    """The snap's shell options (``KRESLING_OPTIONS``), with ``drilling_factor`` if given."""
-    from dataclasses import replace
+class _BandLevels:
+    """The meshes and shell options of the bands levels (:func:`fsnap_bands`,
+    :func:`fsnap_bands_fixed`): everything but the count across fixed, sizes in mm;
+    ``vertex_size_mm`` None: ``DEFAULT_VERTEX_SIZE``; ``drilling_factor`` None: that of
+    ``KRESLING_OPTIONS``."""
 
-    from shell_fe.kresling_bend import KRESLING_OPTIONS
+    def __init__(self, strip_along_mm, strip_end_mm, strip_end_size_mm, vertex_size_mm=None,
+                 drilling_factor=None) -> None:  # fmt: skip
+        from dataclasses import replace
 
-    if drilling_factor is None:
-        return KRESLING_OPTIONS
-    return replace(KRESLING_OPTIONS, drilling_factor=drilling_factor)
+        from shell_fe.kresling_bend import KRESLING_OPTIONS
+        from shell_fe.kresling_scene import DEFAULT_VERTEX_SIZE
+
+        self.strip_along_mm = strip_along_mm
+        self.strip_end_mm = strip_end_mm
+        self.strip_end_size_mm = strip_end_size_mm
+        self.vertex = DEFAULT_VERTEX_SIZE if vertex_size_mm is None else vertex_size_mm * 1e-3
+        self.options = (
+            KRESLING_OPTIONS
+            if drilling_factor is None
+            else replace(KRESLING_OPTIONS, drilling_factor=drilling_factor)
+        )
+
+    def title(self) -> str:
+        return (f"bands refined across, strip_along {self.strip_along_mm:g} mm, strip ends "
+                f"{self.strip_end_mm:g} mm at {self.strip_end_size_mm:g} mm, vertex size "
+                f"{self.vertex * 1e3:g} mm, drilling factor "
+                f"{self.options.drilling_factor:g}")  # fmt: skip
+
+    def settings(self, k: int) -> dict:
+        """``kresling_snap_fe`` mesh and option keywords of the level with ``k`` elements
+        across each half strip (``h`` is the caller's: inert on these graded meshes)."""
+        return dict(strip_along=self.strip_along_mm * 1e-3,
+                    min_elements_across=2 * k, vertex_size=self.vertex,
+                    strip_end=self.strip_end_mm * 1e-3,
+                    strip_end_size=self.strip_end_size_mm * 1e-3,
+                    options=self.options)  # fmt: skip
 
 
 def fsnap_bands_fixed(
@@ -348,6 +368,7 @@ def fsnap_bands_fixed(
     strip_along_mm=16.0,
     strip_end_mm=0.5,
     strip_end_size_mm=0.5,
+    vertex_size_mm=None,
     drilling_factor=None,
 ) -> None:
     """The force at the same shortenings on the levels of :func:`fsnap_bands`: displacement
@@ -355,22 +376,20 @@ def fsnap_bands_fixed(
     level (no interpolation between levels, every state's negative pivots).  One Markdown
     row per level: DOFs, the force at every step [N], the largest number of negative
     pivots, the time; a level whose steps fail prints the failure and the next level runs.
-    Then the change from one level to the next at every step [%].  ``drilling_factor`` as
+    Then the change from one level to the next at every step [%].  The other arguments as
     in :func:`fsnap_bands`."""
     from bar_hinge.design import KreslingDesign
-    from shell_fe.kresling_scene import DEFAULT_VERTEX_SIZE
     from shell_fe.kresling_snap_nl import kresling_snap_fe
     from shell_fe.solve import SolverError
 
+    bands = _BandLevels(strip_along_mm, strip_end_mm, strip_end_size_mm, vertex_size_mm,
+                        drilling_factor)  # fmt: skip
     N, lam, L0 = design
     d = KreslingDesign.from_mm(N, R_MM, L0, lam)
-    stroke_mm = 1e3 * (d.module_length(1) - d.module_length(0))
-    factor = u_end_mm / stroke_mm
+    factor = u_end_mm * 1e-3 / (d.module_length(1) - d.module_length(0))
     shortenings = [u_end_mm * (i + 1) / n_steps for i in range(n_steps)]
-    print(f"design ({N}, {lam:g}, {L0:g}), R = {R_MM:g} mm, bands refined across, strip_along "
-          f"{strip_along_mm:g} mm, strip ends {strip_end_mm:g} mm at {strip_end_size_mm:g} mm, "
-          f"drilling factor {_snap_options(drilling_factor).drilling_factor:g}, "
-          f"displacement control in {n_steps} steps to {u_end_mm:g} mm")  # fmt: skip
+    print(f"design ({N}, {lam:g}, {L0:g}), R = {R_MM:g} mm, {bands.title()}, displacement "
+          f"control in {n_steps} steps to {u_end_mm:g} mm")  # fmt: skip
     head = "".join(f"| F at {u:.3f} mm [N] " for u in shortenings)
     print(f"| elements across a half strip | DOFs {head}| most negative pivots | time [s] |")
     print("|---" * (n_steps + 4) + "|")
@@ -380,10 +399,7 @@ def fsnap_bands_fixed(
         try:
             r = kresling_snap_fe(d, method="displacement", stroke_factor=factor, n_steps=n_steps,
                                  switch_fraction=0.5 * factor, h=48e-3,
-                                 strip_along=strip_along_mm * 1e-3, min_elements_across=2 * k,
-                                 vertex_size=DEFAULT_VERTEX_SIZE, strip_end=strip_end_mm * 1e-3,
-                                 strip_end_size=strip_end_size_mm * 1e-3,
-                                 options=_snap_options(drilling_factor))  # fmt: skip
+                                 **bands.settings(k))  # fmt: skip
         except SolverError as exc:
             print(f"| {k} | failed after {time.perf_counter() - t0:.0f} s: {exc} |", flush=True)
             continue
@@ -538,34 +554,28 @@ def main() -> None:
             i = rest.index("--design")
             design = (int(rest[i + 1]), float(rest[i + 2]), float(rest[i + 3]))
             del rest[i : i + 4]
-        if "--bands" in rest and "--displacement" in rest:
-            rest.remove("--bands")
-            i = rest.index("--displacement")
-            u_end, n = float(rest[i + 1]), int(rest[i + 2])
-            del rest[i : i + 3]
-            flags = _pop_flags(rest, ("--strip-along", "--strip-end", "--strip-end-size",
-                                      "--drilling"))  # fmt: skip
-            drill = flags.get("--drilling")
-            fsnap_bands_fixed([int(a) for a in rest] or [1, 2, 4], u_end, n, design,
-                              float(flags.get("--strip-along", 16.0)),
-                              float(flags.get("--strip-end", 0.5)),
-                              float(flags.get("--strip-end-size", 0.5)),
-                              None if drill is None else float(drill))  # fmt: skip
-            return
         if "--bands" in rest:
             rest.remove("--bands")
+            fixed = None
+            if "--displacement" in rest:
+                i = rest.index("--displacement")
+                fixed = (float(rest[i + 1]), int(rest[i + 2]))
+                del rest[i : i + 3]
             flags = _pop_flags(rest, ("--stroke-factor", "--strip-along", "--strip-end",
                                       "--strip-end-size", "--vertex-size",
                                       "--drilling"))  # fmt: skip
-            vertex = flags.get("--vertex-size")
-            drill = flags.get("--drilling")
-            fsnap_bands([int(a) for a in rest] or [1, 2, 4, 8], design,
-                        float(flags.get("--stroke-factor", 0.3)),
-                        float(flags.get("--strip-along", 16.0)),
-                        float(flags.get("--strip-end", 0.5)),
-                        float(flags.get("--strip-end-size", 0.5)),
-                        None if vertex is None else float(vertex),
-                        None if drill is None else float(drill))  # fmt: skip
+            vertex, drill = flags.get("--vertex-size"), flags.get("--drilling")
+            mesh = dict(strip_along_mm=float(flags.get("--strip-along", 16.0)),
+                        strip_end_mm=float(flags.get("--strip-end", 0.5)),
+                        strip_end_size_mm=float(flags.get("--strip-end-size", 0.5)),
+                        vertex_size_mm=None if vertex is None else float(vertex),
+                        drilling_factor=None if drill is None else float(drill))  # fmt: skip
+            counts = [int(a) for a in rest]
+            if fixed is None:
+                fsnap_bands(counts or [1, 2, 4, 8], design,
+                            float(flags.get("--stroke-factor", 0.3)), **mesh)  # fmt: skip
+            else:
+                fsnap_bands_fixed(counts or [1, 2, 4], *fixed, design, **mesh)
             return
         if "--self-similar" in rest:
             rest.remove("--self-similar")
