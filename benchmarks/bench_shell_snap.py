@@ -21,29 +21,34 @@ Run (serial; ``OMP_NUM_THREADS=1``):
   ``docs/shell_fe_snap.md``, "Ninth round" and "Tenth round").
 * ``PYTHONPATH=. python benchmarks/bench_shell_snap.py fsnap --bands [--design N lam L0]
   [--stroke-factor F] [--strip-along MM] [--strip-end MM] [--strip-end-size MM] [--vertex-size MM]
-  [--drilling D] [k ...]`` - the crease bands refined across only (default ``k`` = 1 2 4 8
-  elements across each half strip; strip_along 16 mm, strip ends 0.5 mm with elements of 0.5 mm,
-  ``--strip-end-size``; the arc length to ``F``, default 0.3, of the stroke;
+  [--drilling D] [--drilling-length KIND] [k ...]`` - the crease bands refined across only
+  (default ``k`` = 1 2 4 8 elements across each half strip; strip_along 16 mm, strip ends
+  0.5 mm with elements of 0.5 mm, ``--strip-end-size``; the arc length to ``F``, default
+  0.3, of the stroke;
   ``docs/shell_fe_snap.md``, "Eleventh round"; ``D``: the shell options' ``drilling_factor``,
-  default that of ``KRESLING_OPTIONS``, "Twelfth round").
+  default that of ``SNAP_OPTIONS``, "Twelfth round"; ``KIND``: its ``drilling_length``,
+  ``diameter`` or ``height``, "Thirteenth round").
 * ``PYTHONPATH=. python benchmarks/bench_shell_snap.py fsnap --bands --displacement U_MM STEPS
   [--design N lam L0] [--strip-along MM] [--strip-end MM] [--strip-end-size MM] [--vertex-size MM]
-  [--drilling D] [k ...]`` - the force at the same shortenings on the bands levels (default
-  ``k`` = 1 2 4): displacement control in ``STEPS`` uniform steps to ``U_MM`` mm on every
-  level, the force at every step, the negative pivots and the change from level to level
-  (``docs/shell_fe_snap.md``,
-  "Twelfth round").
+  [--drilling D] [--drilling-length KIND] [k ...]`` - the force at the same shortenings on
+  the bands levels (default ``k`` = 1 2 4): displacement control in ``STEPS`` uniform steps
+  to ``U_MM`` mm on every level, the force at every step, the negative pivots and the
+  change from level to level (``docs/shell_fe_snap.md``, "Twelfth round").
 * ``PYTHONPATH=. python benchmarks/bench_shell_snap.py snap [graded] [h_mm] [N lam L0 ...] [--out
   DIR] [--checkpoint-dir DIR] [--stroke-factor F] [--max-switches M] [--max-steps S]
-  [--vertex-size MM] [--grading G] [--across K] [--strip-end MM] [--progress]`` (``graded``: the
+  [--vertex-size MM] [--grading G] [--across K] [--strip-end MM] [--strip-along MM]
+  [--strip-end-size MM] [--drilling D] [--drilling-length KIND] [--progress]`` (``graded``: the
   meshes graded to
   ``DEFAULT_VERTEX_SIZE`` (or ``MM``) at the ring vertices, the plates at rate ``G``
   (default 0.5), a file name with ``_vMM`` / ``_rG`` where they are not the defaults;
   ``M`` the largest number of branch switches, default 40; ``S`` the largest number of arc-length
   and displacement steps, default 400) - the FE snap path of the designs (default (8, 0.8, 30), R
   = 30 mm) at mesh size ``h_mm`` (default 24; strip_along = h / 2, one element across each half
-  strip, w = 1 mm) beside the bar-hinge snap: F_snap, F_min, bistability, the FE's state (0)
-  (branch switching where the symmetric path loses stability, ``docs/shell_fe_snap.md``; 20 target
+  strip, w = 1 mm; ``--strip-along``, ``--strip-end-size``: those of the bands family,
+  ``--drilling``, ``--drilling-length``: the shell options' ``drilling_factor`` and
+  ``drilling_length``, each named in the file name)
+  beside the bar-hinge snap: F_snap, F_min, bistability, the FE's state (0)
+  (branch switching where the symmetric path loses stability, ``docs/shell_fe_snap.md``; 40 target
   steps, the snap's default arc-length options with at most ``S`` steps, ``allow_partial``); one
   line per state and per branch switch; the run time of the FE path as a ratio to the 10-minute
   aim and the peak memory (``ru_maxrss``) as a ratio to 8 GB.  ``--out DIR``: the path as one JSON
@@ -68,8 +73,9 @@ import dolfinx_solver  # noqa: F401
 #: Radius of every design [mm] (the ``kresling`` default).
 R_MM = 30.0
 TIME_AIM_S = 600.0
-#: Target steps of the FE snap (``kresling_snap_fe(n_steps=...)``).
-N_STEPS = 20
+#: Target steps of the FE snap (``kresling_snap_fe(n_steps=...)``; 20 before the
+#: thirteenth round of ``docs/shell_fe_snap.md``).
+N_STEPS = 40
 MEMORY_AIM_BYTES = 8e9
 
 
@@ -115,6 +121,9 @@ def snap(
     grading: float = 0.5,
     across: int = 1,
     strip_end=None,
+    strip_along_mm=None,
+    strip_end_size=None,
+    options=None,
 ) -> None:
     from dataclasses import replace
 
@@ -135,12 +144,19 @@ def snap(
             name += f"_a{across}"
         if strip_end is not None:
             name += f"_e{strip_end * 1e3:g}"
+        if strip_along_mm is not None:
+            name += f"_s{strip_along_mm:g}"
+        if strip_end_size is not None:
+            name += f"_es{strip_end_size * 1e3:g}"
+        name += _drilling_suffix(options)
         t0 = time.perf_counter()
         r = kresling_snap_fe(
             d,
             h=h_mm * 1e-3,
             strip_width=1e-3,
-            strip_along=0.5 * h_mm * 1e-3,
+            strip_along=(0.5 * h_mm if strip_along_mm is None else strip_along_mm) * 1e-3,
+            strip_end_size=strip_end_size,
+            options=options,
             n_steps=N_STEPS,
             vertex_size=vertex_size,
             grading=grading,
@@ -301,17 +317,17 @@ def fsnap_bands(
     strip_end_mm=0.5,
     strip_end_size_mm=0.5,
     vertex_size_mm=None,
-    drilling_factor=None,
+    options=None,
 ) -> None:
     """F_snap of ``design`` with the crease bands refined across only: ``k`` elements across
     each half strip for every ``k`` of ``across_counts``, ``strip_along``, the unstructured
     strip ends (``strip_end_mm``, their element size ``strip_end_size_mm``) and the vertex
     size (default ``DEFAULT_VERTEX_SIZE``) the same on every level; the arc length of
-    :func:`_arc_length_level`; ``drilling_factor``: that of the shell options instead of
-    the snap's default (:class:`_BandLevels`).  One Markdown row per level, then the
+    :func:`_arc_length_level`; ``options``: the shell options instead of the snap's
+    default (:class:`_BandLevels`).  One Markdown row per level, then the
     estimates of :func:`_print_extrapolation` over the size across ``(w/2) / k`` [mm]."""
     bands = _BandLevels(strip_along_mm, strip_end_mm, strip_end_size_mm, vertex_size_mm,
-                        drilling_factor)  # fmt: skip
+                        options)  # fmt: skip
     d = _print_level_header(design, bands.title(), stroke_factor,
                             "| elements across a half strip | size across [mm] ")  # fmt: skip
     levels = []
@@ -324,31 +340,26 @@ def fsnap_bands(
 class _BandLevels:
     """The meshes and shell options of the bands levels (:func:`fsnap_bands`,
     :func:`fsnap_bands_fixed`): everything but the count across fixed, sizes in mm;
-    ``vertex_size_mm`` None: ``DEFAULT_VERTEX_SIZE``; ``drilling_factor`` None: that of
-    ``KRESLING_OPTIONS``."""
+    ``vertex_size_mm`` None: ``DEFAULT_VERTEX_SIZE``; ``options`` None:
+    ``SNAP_OPTIONS``."""
 
     def __init__(self, strip_along_mm, strip_end_mm, strip_end_size_mm, vertex_size_mm=None,
-                 drilling_factor=None) -> None:  # fmt: skip
-        from dataclasses import replace
-
-        from shell_fe.kresling_bend import KRESLING_OPTIONS
+                 options=None) -> None:  # fmt: skip
         from shell_fe.kresling_scene import DEFAULT_VERTEX_SIZE
+        from shell_fe.kresling_snap_nl import SNAP_OPTIONS
 
         self.strip_along_mm = strip_along_mm
         self.strip_end_mm = strip_end_mm
         self.strip_end_size_mm = strip_end_size_mm
         self.vertex = DEFAULT_VERTEX_SIZE if vertex_size_mm is None else vertex_size_mm * 1e-3
-        self.options = (
-            KRESLING_OPTIONS
-            if drilling_factor is None
-            else replace(KRESLING_OPTIONS, drilling_factor=drilling_factor)
-        )
+        self.options = SNAP_OPTIONS if options is None else options
 
     def title(self) -> str:
         return (f"bands refined across, strip_along {self.strip_along_mm:g} mm, strip ends "
                 f"{self.strip_end_mm:g} mm at {self.strip_end_size_mm:g} mm, vertex size "
                 f"{self.vertex * 1e3:g} mm, drilling factor "
-                f"{self.options.drilling_factor:g}")  # fmt: skip
+                f"{self.options.drilling_factor:g}, drilling length "
+                f"{self.options.drilling_length}")  # fmt: skip
 
     def settings(self, k: int) -> dict:
         """``kresling_snap_fe`` mesh and option keywords of the level with ``k`` elements
@@ -369,7 +380,7 @@ def fsnap_bands_fixed(
     strip_end_mm=0.5,
     strip_end_size_mm=0.5,
     vertex_size_mm=None,
-    drilling_factor=None,
+    options=None,
 ) -> None:
     """The force at the same shortenings on the levels of :func:`fsnap_bands`: displacement
     control of the top plate in ``n_steps`` uniform steps to ``u_end_mm`` [mm] on every
@@ -383,7 +394,7 @@ def fsnap_bands_fixed(
     from shell_fe.solve import SolverError
 
     bands = _BandLevels(strip_along_mm, strip_end_mm, strip_end_size_mm, vertex_size_mm,
-                        drilling_factor)  # fmt: skip
+                        options)  # fmt: skip
     N, lam, L0 = design
     d = KreslingDesign.from_mm(N, R_MM, L0, lam)
     factor = u_end_mm * 1e-3 / (d.module_length(1) - d.module_length(0))
@@ -563,13 +574,13 @@ def main() -> None:
                 del rest[i : i + 3]
             flags = _pop_flags(rest, ("--stroke-factor", "--strip-along", "--strip-end",
                                       "--strip-end-size", "--vertex-size",
-                                      "--drilling"))  # fmt: skip
-            vertex, drill = flags.get("--vertex-size"), flags.get("--drilling")
+                                      "--drilling", "--drilling-length"))  # fmt: skip
+            vertex = flags.get("--vertex-size")
             mesh = dict(strip_along_mm=float(flags.get("--strip-along", 16.0)),
                         strip_end_mm=float(flags.get("--strip-end", 0.5)),
                         strip_end_size_mm=float(flags.get("--strip-end-size", 0.5)),
                         vertex_size_mm=None if vertex is None else float(vertex),
-                        drilling_factor=None if drill is None else float(drill))  # fmt: skip
+                        options=_drilling_options(flags))  # fmt: skip
             counts = [int(a) for a in rest]
             if fixed is None:
                 fsnap_bands(counts or [1, 2, 4, 8], design,
@@ -598,7 +609,8 @@ def main() -> None:
     argv = [a for a in argv if a not in ("graded", "--progress")]
     options = _pop_flags(argv, ("--out", "--checkpoint-dir", "--stroke-factor", "--max-switches",
                                 "--max-steps", "--grading", "--vertex-size", "--across",
-                                "--strip-end"))  # fmt: skip
+                                "--strip-end", "--strip-along", "--strip-end-size",
+                                "--drilling", "--drilling-length"))  # fmt: skip
     h = float(argv[1]) if len(argv) > 1 else 24.0
     rest = argv[2:]
     designs = (
@@ -624,7 +636,43 @@ def main() -> None:
         progress=progress,
         across=int(options.get("--across", 1)),
         strip_end=None if "--strip-end" not in options else float(options["--strip-end"]) * 1e-3,
+        strip_along_mm=_float_or_none(options, "--strip-along"),
+        strip_end_size=_float_or_none(options, "--strip-end-size", 1e-3),
+        options=_drilling_options(options),
     )
+
+
+def _drilling_options(flags: dict):
+    """``SNAP_OPTIONS`` with the ``--drilling D`` factor and the ``--drilling-length
+    KIND`` of ``flags``; None where neither is given."""
+    from dataclasses import replace
+
+    from shell_fe.kresling_snap_nl import SNAP_OPTIONS
+
+    changes = {}
+    if "--drilling" in flags:
+        changes["drilling_factor"] = float(flags["--drilling"])
+    if "--drilling-length" in flags:
+        changes["drilling_length"] = flags["--drilling-length"]
+    return replace(SNAP_OPTIONS, **changes) if changes else None
+
+
+def _drilling_suffix(options) -> str:
+    """The file-name part of the drilling settings of ``options`` where they are not
+    ``SNAP_OPTIONS``' (``_dd100``: the diameter and a factor of 100; ``_dh10``)."""
+    from shell_fe.kresling_snap_nl import SNAP_OPTIONS
+
+    if options is None:
+        return ""
+    kind, factor = options.drilling_length, options.drilling_factor
+    if (kind, factor) == (SNAP_OPTIONS.drilling_length, SNAP_OPTIONS.drilling_factor):
+        return ""
+    return f"_d{kind[0]}{factor:g}"
+
+
+def _float_or_none(options: dict, flag: str, scale: float = 1.0):
+    """``scale`` times the value of ``flag`` in ``options``, None where it is absent."""
+    return None if flag not in options else float(options[flag]) * scale
 
 
 if __name__ == "__main__":

@@ -287,4 +287,16 @@ def fe_snap_payload(result) -> dict:
         "vertex_size_mm": None if result.vertex_size is None else result.vertex_size * 1e3,
         "branch_switches": list(getattr(result, "switches", ())),
         "runtime_s": result.runtime,
+        **_drilling_keys(getattr(result, "options", None)),
+    }
+
+
+def _drilling_keys(options) -> dict:
+    """``drilling_factor`` and ``drilling_length`` of the shell options of an FE run (the
+    drilling penalty is part of the model); nothing where the result has no options."""
+    if options is None:
+        return {}
+    return {
+        "drilling_factor": options.drilling_factor,
+        "drilling_length": options.drilling_length,
     }

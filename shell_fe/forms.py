@@ -16,7 +16,15 @@ Energy densities (isotropic, per region ``E, nu, t`` as DG0 fields; all [J/m^2])
     membrane  1/2 N : eps,   N = E t/(1-nu^2) [(1-nu) eps + nu tr(eps) I]  (or a Voigt C)
     bending   1/2 M : kappa, M = E t^3/(12 (1-nu^2)) [(1-nu) kappa + nu tr(kappa) I]
     shear     1/2 k_s G t gamma . gamma,  G = E / (2 (1 + nu))
-    drilling  1/2 alpha_d E t^3 / h^2 eps_d^2,   h the cell diameter
+    drilling  1/2 alpha_d E t^3 / h_d^2 eps_d^2,   h_d the drilling length
+
+The drilling length ``h_d`` (``ShellOptions.drilling_length``) is the cell diameter
+(``"diameter"``, the longest edge) or the triangle's smallest height (``"height"``,
+``2 A / diameter``).  On elements of aspect ratio near 1 the two differ by a factor
+below 1.6 (``sqrt(3)/2`` on an equilateral triangle, ``1/sqrt(2)`` on half a square);
+on a sliver ``a`` long and ``b`` wide the diameter makes the penalty ``(a/b)^2`` times
+weaker than the height does, which softens the drilling rotation of long elements
+(the Kresling crease bands, ``docs/shell_fe_snap.md``, "Twelfth round").
 
 Membrane locking.  On a faceted mesh of a curved shell the P2
 displacement of a facet must match, at the shared nodes, the normal
@@ -51,6 +59,7 @@ __all__ = [
     "ShellFields",
     "bending_energy",
     "drilling_energy",
+    "drilling_length",
     "energy_forms",
     "membrane_energy",
     "psri_weight",
@@ -141,8 +150,24 @@ def shear_energy(gamma_a, gamma_b, fields: ShellFields, shear_correction: float)
 
 
 def drilling_energy(drill_a, drill_b, fields: ShellFields, drilling_factor: float, h):
-    """Bilinear drilling-penalty integrand ``alpha_d E t^3 / h^2 eps_d,a eps_d,b`` [J/m^2]."""
+    """Bilinear drilling-penalty integrand ``alpha_d E t^3 / h^2 eps_d,a eps_d,b`` [J/m^2]
+    (``h`` the drilling length of :func:`drilling_length`)."""
     return drilling_factor * fields.E * fields.thickness**3 / h**2 * drill_a * drill_b
+
+
+def drilling_length(msh, kind: str):
+    """The length ``h_d`` [m] of the drilling penalty on each cell (UFL).
+
+    ``kind``: ``"diameter"`` (the cell diameter, the longest edge of a triangle) or
+    ``"height"`` (the smallest height of a triangle, twice its area over its longest edge).
+    """
+    import ufl
+
+    if kind == "diameter":
+        return ufl.CellDiameter(msh)
+    if kind == "height":
+        return 2.0 * ufl.CellVolume(msh) / ufl.CellDiameter(msh)
+    raise ValueError(f"drilling_length must be 'diameter' or 'height', got {kind!r}")
 
 
 def psri_weight(fields: ShellFields, h, factor: float):
@@ -171,7 +196,7 @@ def energy_forms(w_a, w_b, msh, fields: ShellFields, options) -> dict:
     fields : ShellFields
     options : shell_fe.ShellOptions
         ``rotation_element``, ``membrane_integration`` ("psri" or "full"),
-        ``psri_factor``, ``shear_correction``, ``drilling_factor``,
+        ``psri_factor``, ``shear_correction``, ``drilling_factor``, ``drilling_length``,
         ``shear_quadrature_degree`` (``None``: exact).
     """
     import ufl
@@ -200,6 +225,8 @@ def energy_forms(w_a, w_b, msh, fields: ShellFields, options) -> dict:
         "membrane": a_mem,
         "bending": bending_energy(ka, kb, fields) * dx(deg["bending"]),
         "shear": shear_energy(ga, gb, fields, options.shear_correction) * dx(deg["shear"]),
-        "drilling": drilling_energy(da, db, fields, options.drilling_factor, h)
+        "drilling": drilling_energy(
+            da, db, fields, options.drilling_factor, drilling_length(msh, options.drilling_length)
+        )
         * dx(deg["drilling"]),
     }

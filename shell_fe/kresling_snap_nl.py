@@ -43,6 +43,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .model import ShellOptions
+
 __all__ = ["FESnapResult", "SnapEnergy", "kresling_snap_fe"]
 
 #: Energy terms of the shell (``shell_fe.nonlinear_kinematics.nonlinear_energy``).
@@ -54,6 +56,16 @@ REGIONS = ("facet", "crease_valley", "crease_facet_polygon", "crease_mountain", 
 TURN_STEPS = 3
 #: Path-following methods of :func:`kresling_snap_fe`.
 METHODS = ("arc-length", "displacement")
+
+#: The shell options of the snap (``kresling_snap_fe(options=None)``):
+#: ``kresling_bend.KRESLING_OPTIONS`` (exactly integrated membrane) with the drilling
+#: length of the smallest height of each triangle instead of its diameter.  In the long,
+#: narrow elements of the crease bands the diameter made the penalty too weak to hold the
+#: drilling rotation, and F_snap fell with every refinement across the bands without
+#: converging; with the height, 1, 2 and 4 elements across each half strip give F_snap
+#: within 2 % and 2 -> 4 within 0.001 % (``docs/shell_fe_snap.md``, "Twelfth round" and
+#: "Thirteenth round").
+SNAP_OPTIONS = ShellOptions(membrane_integration="full", drilling_length="height")
 #: How the arc-length method goes on after its first branch switch.
 CONTINUATIONS = ("displacement", "arc-length")
 #: Iterations of one displacement step of the continuation before it is refused (the
@@ -67,12 +79,22 @@ JUMP_ITERATIONS = 1000
 def default_arc_options():
     """The :class:`shell_fe.path_following.ArcLengthOptions` of the snap (its arc length
     is set to ``stroke / n_steps`` by :func:`kresling_snap_fe`): at most 400 steps, 6
-    iterations aimed at, 15 at most, and a step given up after 3 attempts (the branch
-    switching goes on from there; ``docs/shell_fe_snap.md``, "Run time")."""
+    iterations aimed at, 15 at most, a step given up after 3 attempts (the branch
+    switching goes on from there; ``docs/shell_fe_snap.md``, "Run time"), and the arc
+    length never above its first value (``max_arc_factor`` 1), so that the states around
+    the limit point stay as close as ``n_steps`` asks: where the Newton iterations are few
+    the step control would otherwise grow it fourfold, and F_snap, the parabola vertex
+    through the three states around the peak, would come from states 5-10 mm apart
+    (1.5 % off on the coarse mesh of the tests; "Thirteenth round")."""
     from .path_following import ArcLengthOptions
 
     return ArcLengthOptions(
-        1.0, max_steps=400, desired_iterations=6, max_iterations=15, max_attempts=3
+        1.0,
+        max_steps=400,
+        desired_iterations=6,
+        max_iterations=15,
+        max_attempts=3,
+        max_arc_factor=1.0,
     )
 
 
@@ -154,6 +176,9 @@ class FESnapResult:
         Wall time, meshing included [s].
     vertex_size : float or None
         Element length at the ring vertices [m] (None: not graded).
+    options : ShellOptions or None
+        The shell options of the run (its drilling penalty, ``drilling_factor`` and
+        ``drilling_length``, is part of the model: ``docs/shell_fe_snap.md``).
     switches : tuple of dict
         The branch switches (:func:`_switch_branch`): where the followed branch lost
         stability, the shortening, the forces before and after, the eigenvalues (where
@@ -183,6 +208,7 @@ class FESnapResult:
     runtime: float
     vertex_size: float | None = None
     switches: tuple = ()
+    options: object = None
 
 
 def _switch_record(u: float, force: float, neg: int, amplitude: float, failure) -> dict:
@@ -650,6 +676,8 @@ def kresling_snap_fe(
     strip_end_size : float, optional
         Largest element size in those ends [m] (``MeshOptions.strip_end_size``; needs
         ``strip_end``); ``None``: the bands' size across.
+    options : ShellOptions, optional
+        Default :data:`SNAP_OPTIONS`.
     branch_switching : bool
         Where the followed branch loses stability (a negative pivot) or the arc length
         fails at its smallest arc length, go on from the stable state at the same
@@ -691,7 +719,7 @@ def kresling_snap_fe(
     """
     from dataclasses import replace
 
-    from .kresling_bend import KRESLING_OPTIONS, vertex_values
+    from .kresling_bend import vertex_values
     from .nonlinear import NewtonOptions, NonlinearShell
     from .path_following import solve_arc_length
     from .solve import SolverError
@@ -744,7 +772,7 @@ def kresling_snap_fe(
     sm, materials, bar_membrane, fixes, _load, centre, km, n_vertices, tags = snap_scene(
         design, u_first, **scene_settings, comm=comm
     )
-    options = options or KRESLING_OPTIONS
+    options = options or SNAP_OPTIONS
     energies: list[np.ndarray] = []
     switches: list[dict] = []
     frames: list[tuple[float, np.ndarray]] = []
@@ -1183,6 +1211,7 @@ def kresling_snap_fe(
         runtime=time.perf_counter() - t0,
         vertex_size=vertex_size,
         switches=tuple(switches),
+        options=options,
     )
 
 

@@ -58,7 +58,12 @@ class ShellOptions:
         Quadrature degree of the transverse shear energy (``None``: exact; lower
         degrees leave spurious zero-energy modes on P2/CR).
     drilling_factor : float
-        ``alpha_d`` of the drilling penalty ``alpha_d E t^3 / h^2``.
+        ``alpha_d`` of the drilling penalty ``alpha_d E t^3 / h_d^2``.
+    drilling_length : {"diameter", "height"}
+        ``h_d`` of the drilling penalty: the cell diameter (``"diameter"``, default) or
+        the triangle's smallest height (``"height"``, ``2 A`` over the longest edge), which
+        does not grow with the length of a long, narrow element
+        (:func:`shell_fe.forms.drilling_length`).
     shear_correction : float
         ``k_s`` (5/6).
     solver : str
@@ -79,6 +84,7 @@ class ShellOptions:
     psri_factor: float = 1.0
     shear_quadrature_degree: int | None = None
     drilling_factor: float = 1.0
+    drilling_length: str = "diameter"
     shear_correction: float = 5.0 / 6.0
     solver: str = "mumps"
     factorization: str = "lu"
@@ -93,6 +99,12 @@ class ShellOptions:
             raise ValueError(
                 f"membrane_integration must be 'psri' or 'full', got {self.membrane_integration!r}"
             )
+        if self.drilling_length not in ("diameter", "height"):
+            raise ValueError(
+                f"drilling_length must be 'diameter' or 'height', got {self.drilling_length!r}"
+            )
+        if not self.drilling_factor > 0:
+            raise ValueError(f"drilling_factor must be > 0, got {self.drilling_factor}")
         if not self.psri_factor > 0:
             raise ValueError(f"psri_factor must be > 0, got {self.psri_factor}")
         if self.factorization not in ("lu", "cholesky"):

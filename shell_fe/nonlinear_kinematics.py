@@ -13,6 +13,7 @@ from .forms import (
     ShellFields,
     bending_energy,
     drilling_energy,
+    drilling_length,
     membrane_energy,
     psri_weight,
     shear_energy,
@@ -102,6 +103,12 @@ def nonlinear_energy(w, msh, fields: ShellFields, options: ShellOptions) -> dict
         * shear_energy(gamma, gamma, fields, options.shear_correction)
         * dx(deg["shear"]),
         "drilling": 0.5
-        * drilling_energy(drill, drill, fields, options.drilling_factor, h)
+        * drilling_energy(
+            drill,
+            drill,
+            fields,
+            options.drilling_factor,
+            drilling_length(msh, options.drilling_length),
+        )
         * dx(deg["drilling"]),
     }

@@ -23,6 +23,7 @@ __all__ = [
     "SAME_RUN_RTOL",
     "STORE_DIR",
     "applies",
+    "drilling",
     "prefix_run",
     "scene_kwargs",
     "stored_paths",
@@ -44,6 +45,10 @@ PREFIX_ARC_STEPS = 1
 #: Keys of a stored path that identify its scene.
 SCENE_KEYS = ("h_mm", "strip_width_mm", "vertex_size_mm", "n_steps", "stroke_factor")
 
+#: The drilling penalty of a stored path that does not record its own (the files written
+#: before ``ShellOptions.drilling_length`` existed): the cell diameter, factor 1.
+LEGACY_DRILLING = {"drilling_factor": 1.0, "drilling_length": "diameter"}
+
 
 def stored_paths(directory: pathlib.Path | None = None) -> dict:
     """The stored paths, ``(N, lam, L0 mm, h mm) -> payload``; an empty dict when the
@@ -60,11 +65,23 @@ def stored_paths(directory: pathlib.Path | None = None) -> dict:
     return out
 
 
+def drilling(stored: Mapping) -> dict:
+    """``drilling_factor`` and ``drilling_length`` of a stored path's shell options
+    (:data:`LEGACY_DRILLING` where the file records none)."""
+    return {k: stored.get(k, v) for k, v in LEGACY_DRILLING.items()}
+
+
 def scene_kwargs(stored: Mapping) -> dict:
     """The keyword arguments of ``kresling_snap_fe`` of a stored path's scene (SI): its
-    mesh, step settings and ``allow_partial``."""
+    mesh, step settings, shell options (the snap's default with the stored path's
+    :func:`drilling`) and ``allow_partial``."""
+    from dataclasses import replace
+
+    from shell_fe.kresling_snap_nl import SNAP_OPTIONS
+
     vs = stored["vertex_size_mm"]
     return {
+        "options": replace(SNAP_OPTIONS, **drilling(stored)),
         "h": stored["h_mm"] * 1e-3,
         "strip_width": stored["strip_width_mm"] * 1e-3,
         "strip_along": 0.5 * stored["h_mm"] * 1e-3,

@@ -46,7 +46,7 @@ def test_bar_hinge_snap_refuses_fe_options(capsys):
 
 
 def _stand_in(complete=True, **kw):
-    from shell_fe.kresling_snap_nl import REGIONS, TERMS, FESnapResult, SnapEnergy
+    from shell_fe.kresling_snap_nl import REGIONS, SNAP_OPTIONS, TERMS, FESnapResult, SnapEnergy
 
     u = np.linspace(0.0, 0.1, 5)
     force = np.array([0.0, 2.0, 1.0, -0.5, 0.5])
@@ -71,6 +71,7 @@ def _stand_in(complete=True, **kw):
         h=kw["h"],
         strip_width=kw["strip_width"],
         runtime=1.0,
+        options=kw.get("options") or SNAP_OPTIONS,
     )
 
 
@@ -87,6 +88,10 @@ def test_fe_snap_json_keys(capsys, monkeypatch):
     assert payload["h_mm"] == pytest.approx(8.0)
     assert payload["u_state0_mm"] == pytest.approx(87.5)
     assert payload["branch_switches"] == []  # the stand-in made no switch
+    from shell_fe.kresling_snap_nl import SNAP_OPTIONS
+
+    assert payload["drilling_factor"] == SNAP_OPTIONS.drilling_factor
+    assert payload["drilling_length"] == SNAP_OPTIONS.drilling_length
 
 
 def test_fe_snap_not_converged_exit_3(capsys, monkeypatch):

@@ -12,7 +12,7 @@ import numpy as np
 from mpi4py import MPI
 
 #: The snap of the resume case (as the serial resume test: h = 48 mm ungraded).
-SNAP = dict(stroke_factor=0.55, n_steps=20, h=48e-3, strip_along=24e-3, vertex_size=None)
+SNAP = dict(stroke_factor=0.62, n_steps=20, h=48e-3, strip_along=24e-3, vertex_size=None)
 
 
 def _space():

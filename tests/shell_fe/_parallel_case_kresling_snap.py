@@ -10,7 +10,8 @@ from mpi4py import MPI
 
 
 def prefix() -> dict:
-    """(8, 0.8, 30), h = 48 mm ungraded: the displacement phase and 3 arc-length steps."""
+    """(8, 0.8, 30), h = 48 mm ungraded, 40 target steps to 0.3 of the stroke: the
+    displacement phase (4 steps) and 3 arc-length steps."""
     from dataclasses import replace
 
     from bar_hinge.design import KreslingDesign
@@ -19,7 +20,7 @@ def prefix() -> dict:
     r = kresling_snap_fe(
         KreslingDesign.from_mm(8, 30.0, 30.0, 0.8),
         stroke_factor=0.3,
-        n_steps=10,
+        n_steps=40,
         h=48e-3,
         strip_along=24e-3,
         vertex_size=None,

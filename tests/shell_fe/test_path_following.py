@@ -152,8 +152,9 @@ def test_snap_scene_meshes_the_strip_ends_it_is_given():
 def test_kresling_fe_snap_passes_the_limit_point():
     """(8, 0.8, 30), R = 30 mm, h = 48 mm ungraded (7497 DOFs), displacement control to 0.4 of the
     stroke in 6 steps: the force rises to a limit point and falls after it.  F_snap on this
-    mesh with 16 steps: 4.7815 N at 12.94 mm (the 6-step parabola within 3 % of it); the
-    mesh study (docs/shell_fe_snap.md) puts the fine-mesh value lower."""
+    mesh with 16 steps: 4.8367 N at 13.12 mm (the 6-step parabola: 4.8340 N; with the
+    drilling length of the cell diameter, before the thirteenth round, 4.7815 N); the mesh
+    study (docs/shell_fe_snap.md) puts the fine-mesh value lower."""
     from bar_hinge.design import KreslingDesign
 
     d = KreslingDesign.from_mm(8, 30.0, 30.0, 0.8)
@@ -170,7 +171,7 @@ def test_kresling_fe_snap_passes_the_limit_point():
     assert 0 < i < len(r.force) - 1  # an interior maximum: the limit point
     assert np.all(np.diff(r.force[: i + 1]) > 0)
     assert np.all(np.diff(r.force[i:]) < 0)  # the force decreases after it
-    assert r.F_snap == pytest.approx(4.7815, rel=3e-2)
+    assert r.F_snap == pytest.approx(4.8367, rel=3e-2)
     assert 8e-3 < r.u_snap < 18e-3
     assert r.energy.total()[i] > 0
     assert np.all(r.negative_pivots == 0)  # stable under displacement control up to here
@@ -204,7 +205,7 @@ def test_kresling_fe_snap_resumes_from_checkpoint(tmp_path):
 
     d = KreslingDesign.from_mm(8, 30.0, 30.0, 0.8)
     kw = dict(
-        stroke_factor=0.55,
+        stroke_factor=0.62,
         n_steps=20,
         h=48e-3,
         strip_along=24e-3,
@@ -245,23 +246,22 @@ def test_kresling_fe_snap_whole_path_with_branch_switching():
     (1.1 x L_(1) - L_(0)) through the limit point, a loss of stability of the followed
     branch bridged by a branch switch (a jump of the force at nearly fixed shortening) and
     the stiffening at the end of the stroke; every state stable except isolated ones each
-    followed by the stable state at their shortening.  Measured: F_snap 4.7820 N at
-    12.93 mm (the displacement-control mesh study: 4.7815 N), one switch at 23.71 mm
-    (3.773 -> 1.744 N), then displacement steps; F_min 0.1047 N (0.1046 N with the
-    arc-length continuation; this coarse ungraded mesh is not bistable, the graded
-    meshes are: docs/shell_fe_snap.md), 46 states, 364 iterations (415 before the
-    descent's chord steps, the same F_min to 4e-11 N), about 20-30 s; on the machine of
-    the fourth round 49 states, 396 iterations, F_min 0.1040 N (round-off of another
-    stack)."""
+    followed by the stable state at their shortening.  Measured (40 target steps, the
+    snap's options since the thirteenth round): F_snap 4.8337 N at 13.30 mm (the
+    displacement-control study of 16 steps: 4.8367 N), one switch at 29.23 mm
+    (3.373 -> 1.666 N), then displacement steps; F_min 0.4075 N (this coarse ungraded mesh
+    is not bistable, the graded meshes are: docs/shell_fe_snap.md), 58 states, 305
+    iterations, about 10-15 s.  Before (the cell diameter as the drilling length, 20
+    steps): F_snap 4.7820 N, F_min 0.1047 N, one switch at 23.71 mm."""
     from bar_hinge.design import KreslingDesign
 
     d = KreslingDesign.from_mm(8, 30.0, 30.0, 0.8)
     r = kresling_snap_fe(
-        d, h=48e-3, strip_along=24e-3, n_steps=20, vertex_size=None, allow_partial=True
+        d, h=48e-3, strip_along=24e-3, n_steps=40, vertex_size=None, allow_partial=True
     )
     assert r.complete
     assert r.u[-1] >= 1.1 * r.stroke * (1 - 1e-9)
-    assert r.F_snap == pytest.approx(4.7815, rel=2e-3)
+    assert r.F_snap == pytest.approx(4.8367, rel=2e-3)
     assert 11e-3 < r.u_snap < 14e-3
     assert len(r.switches) >= 1
     assert all(sw["converged"] for sw in r.switches)
@@ -274,7 +274,7 @@ def test_kresling_fe_snap_whole_path_with_branch_switching():
     for i in np.flatnonzero(neg > 0):
         assert neg[i + 1] == 0
         assert r.u[i + 1] == pytest.approx(r.u[i])
-    assert r.F_min == pytest.approx(0.1046, rel=0.2)
+    assert r.F_min == pytest.approx(0.4075, rel=0.2)
     assert r.force[-1] > r.F_min + 5.0  # the end of the stroke: the module stiffens
     assert r.energy.values.shape[0] == len(r.u)
 
@@ -282,23 +282,20 @@ def test_kresling_fe_snap_whole_path_with_branch_switching():
 @pytest.mark.slow
 def test_kresling_fe_snap_two_ranks_match_serial():
     """The first states of the Kresling FE snap under mpiexec -n 2 against the serial ones:
-    the displacement phase and the first arc-length step equal (1e-8); the next step
-    begins with attempts that fail (diverge or do not converge), and how many iterations a
+    the displacement phase (4 steps) and three arc-length steps, every state equal (1e-8).
+    No step of this prefix has a failing attempt.  Where one has, how many iterations a
     failing attempt takes before it is given up depends on round-off (and enters the step
-    control), so the later parallel states are other points of the same path: on the
-    cubic through the serial states within 1e-4 of the force (measured: 4e-6, 2.4e-5).
-    docs/shell_fe_snap.md, "MPI"."""
+    control), so the later parallel states may be other points of the same path
+    (docs/shell_fe_snap.md, "MPI"; this case before the thirteenth round, 10 target steps,
+    whose second arc-length step failed twice: on the cubic through the serial states
+    within 4e-6 and 2.4e-5 of the force)."""
     from ._mpi import load_case, run_two_ranks
 
     par = run_two_ranks("_parallel_case_kresling_snap")
     ser = load_case("_parallel_case_kresling_snap").prefix()
     assert par["n_dofs"] == ser["n_dofs"]
-    assert len(par["u"]) == len(ser["u"]) >= 6
-    n = 4  # the displacement phase (2 steps) and the first arc-length step
-    np.testing.assert_allclose(par["u"][:n], ser["u"][:n], rtol=1e-8, atol=1e-12)
-    np.testing.assert_allclose(par["F"][:n], ser["F"][:n], rtol=1e-8, atol=1e-10)
-    np.testing.assert_allclose(par["energy"][:n], ser["energy"][:n], rtol=1e-8, atol=1e-14)
+    assert len(par["u"]) == len(ser["u"]) == 8  # 4 displacement and 3 arc-length steps
+    np.testing.assert_allclose(par["u"], ser["u"], rtol=1e-8, atol=1e-12)
+    np.testing.assert_allclose(par["F"], ser["F"], rtol=1e-8, atol=1e-10)
+    np.testing.assert_allclose(par["energy"], ser["energy"], rtol=1e-8, atol=1e-14)
     assert par["negative_pivots"] == ser["negative_pivots"]
-    cubic = np.polyfit(ser["u"][2:], ser["F"][2:], 3)
-    for u, f in zip(par["u"][n:], par["F"][n:], strict=True):
-        assert f == pytest.approx(np.polyval(cubic, u), rel=1e-4)
