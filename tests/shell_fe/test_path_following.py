@@ -37,6 +37,25 @@ def test_roof_thin_limit_point_and_snap_back():
     assert r.W[-1] >= 30.0
 
 
+def test_roof_thin_limit_point_with_the_snaps_drilling_length():
+    """The snap's drilling penalty (``SNAP_OPTIONS``: the smallest height as its length)
+    on the thin roof: the limit point against the published one as with the default
+    (the cell diameter; this mesh's elements have an aspect ratio of 1.2, so the two
+    lengths differ by a factor of 1.6-2).  Measured: P_lim 585.82 against 585.72 (error
+    0.013 % against 0.030 %)."""
+    from dataclasses import replace
+
+    from shell_fe import ShellOptions
+    from shell_fe.kresling_snap_nl import SNAP_OPTIONS
+
+    options = replace(ShellOptions(), drilling_length=SNAP_OPTIONS.drilling_length)
+    r = hinged_roof(8, 8, 6.35, w_max=30.0, arc_length=0.25,
+                    arc=ArcLengthOptions(1.0, max_arc_factor=2.0), options=options)  # fmt: skip
+    assert r.P_error < 5e-3
+    assert r.P_limit == pytest.approx(_thin_roof().P_limit, rel=2e-3)
+    assert r.snap_back
+
+
 def _thick_roof(control="load"):
     return hinged_roof(
         8,
