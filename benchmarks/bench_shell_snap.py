@@ -177,7 +177,12 @@ def snap(
         )
         if out is not None:
             limits = {"max_switches": max_switches, "max_steps": max_steps}
-            _store(out, name, d, r, N, lam, L0, stroke_factor, dt, peak, limits)
+            mesh = {"strip_along_mm": 0.5 * h_mm if strip_along_mm is None else strip_along_mm,
+                    "min_elements_across": across, "grading": grading,
+                    "strip_end_mm": None if strip_end is None else strip_end * 1e3,
+                    "strip_end_size_mm": (None if strip_end_size is None
+                                          else strip_end_size * 1e3)}  # fmt: skip
+            _store(out, name, d, r, N, lam, L0, stroke_factor, dt, peak, {**limits, **mesh})
         if MPI.COMM_WORLD.rank != 0:
             continue
         u0 = "-" if r.u_state0 is None else f"{r.u_state0 * 1e3:.2f}"
@@ -505,8 +510,9 @@ def extrapolate(levels) -> Extrapolation:
 
 def _store(out, name, design, r, N, lam, L0, stroke_factor, wall, peak, limits) -> None:
     """The path as one JSON file ``out/name.json`` (``comparison.studies.fe_snap_paths``),
-    with the run's ``limits`` (``max_switches``, ``max_steps``), which a recomputation
-    needs to follow the same path as far."""
+    with the run's ``limits`` (``max_switches``, ``max_steps``, which a recomputation
+    needs to follow the same path as far, and the mesh keys of
+    ``fe_snap_paths.MESH_KEYS``)."""
     import json
     import os
     import pathlib

@@ -173,8 +173,9 @@ def snap_figure(paths: Sequence[dict], path: Path) -> str:
 def fe_snap_figure(panels: Sequence[dict], path: Path) -> str:
     """Force against shortening, shell FE beside bar-hinge, one panel per design.
 
-    Each panel: ``label``, ``bar_hinge`` and (optionally) ``shell_fe``, each with ``u_mm``
-    [mm] and ``F_N`` [N]; ``stroke_mm`` marks ``L_(1) - L_(0)``.
+    Each panel: ``label``, ``bar_hinge`` and ``shell_fe`` (a list of FE paths, each with
+    its ``mesh`` name; may be empty), each path with ``u_mm`` [mm] and ``F_N`` [N];
+    ``stroke_mm`` marks ``L_(1) - L_(0)``.
     """
     plt = _plt()
     n = len(panels)
@@ -184,9 +185,9 @@ def fe_snap_figure(panels: Sequence[dict], path: Path) -> str:
     for ax, p in zip(axes.flat, panels, strict=False):
         bh = p["bar_hinge"]
         ax.plot(bh["u_mm"], bh["F_N"], "--", color="C1", label="bar-hinge")
-        if p.get("shell_fe") is not None:
-            fe = p["shell_fe"]
-            ax.plot(fe["u_mm"], fe["F_N"], "-", color="C0", lw=1.2, label="shell FE")
+        for k, fe in enumerate(p.get("shell_fe") or ()):
+            ax.plot(fe["u_mm"], fe["F_N"], "-", color=f"C{0 if k == 0 else k + 1}",
+                    lw=1.2, label=f"shell FE, {fe['mesh']}")  # fmt: skip
         ax.axhline(0, color="k", lw=0.6)
         ax.axvline(p["stroke_mm"], color="0.6", lw=0.6, ls=":")
         ax.set_title(p["label"], fontsize=9)

@@ -62,10 +62,25 @@ METHODS = ("arc-length", "displacement")
 #: length of the smallest height of each triangle instead of its diameter.  In the long,
 #: narrow elements of the crease bands the diameter made the penalty too weak to hold the
 #: drilling rotation, and F_snap fell with every refinement across the bands without
-#: converging; with the height, 1, 2 and 4 elements across each half strip give F_snap
-#: within 2 % and 2 -> 4 within 0.001 % (``docs/shell_fe_snap.md``, "Twelfth round" and
-#: "Thirteenth round").
+#: converging; with the height, 2 and 4 elements across each half strip give the same
+#: F_snap to 0.001 % (``docs/shell_fe_snap.md``, "Twelfth round" and "Thirteenth
+#: round").
 SNAP_OPTIONS = ShellOptions(membrane_integration="full", drilling_length="height")
+
+#: The mesh of the F_snap error estimate (``kresling_snap_fe`` keywords, m): crease bands
+#: 16 mm along with two elements across each half strip, unstructured strip ends of
+#: 0.5 mm with elements of 0.5 mm at the ring vertices, the plates graded from 62.5 um there
+#: (``kresling_scene.DEFAULT_VERTEX_SIZE``; ``h`` is inert on these graded meshes).  For
+#: (8, 0.8, 30) with w = 1 mm: 142509 DOFs, F_snap 3.650 N with a mesh error estimate of
+#: 0.5 %, the whole path in 589 s on two ranks (``docs/shell_fe_snap.md``, "Thirteenth
+#: round"); other designs and strip widths were not studied on it.
+FINE_MESH = {
+    "h": 48e-3,
+    "strip_along": 16e-3,
+    "min_elements_across": 4,
+    "strip_end": 0.5e-3,
+    "strip_end_size": 0.5e-3,
+}
 #: How the arc-length method goes on after its first branch switch.
 CONTINUATIONS = ("displacement", "arc-length")
 #: Iterations of one displacement step of the continuation before it is refused (the

@@ -71,6 +71,13 @@ def add_args(p: argparse.ArgumentParser) -> None:
         help=f"shell-fe: mesh size [mm] (default {DEFAULT_H_FE_MM:g})",
     )
     p.add_argument(
+        "--fine",
+        action="store_true",
+        help="shell-fe: the mesh of the F_snap error estimate (crease bands 16 mm along, "
+        "two elements across each half strip, refined strip ends; for (8, 0.8, 30) "
+        "F_snap within 0.5 %, about 10 minutes on two ranks) instead of --h",
+    )
+    p.add_argument(
         "--strip-width",
         type=float,
         default=1.0,
@@ -101,6 +108,8 @@ def run(args: argparse.Namespace) -> int:
     for name in ("h", "vtk", "checkpoint"):
         if getattr(args, name) is not None:
             raise ValueError(f"--{name} applies to --model shell-fe only")
+    if args.fine:
+        raise ValueError("--fine applies to --model shell-fe only")
     from bar_hinge.snap import axial_snap_through
 
     design = design_from_args(args)
@@ -142,6 +151,8 @@ def _run_fe(args: argparse.Namespace) -> int:
 
     from ._common import positive_mm
 
+    if args.fine and args.h is not None:
+        raise ValueError("--fine sets the mesh: give --h or --fine, not both")
     h = positive_mm("--h", DEFAULT_H_FE_MM if args.h is None else args.h)
     w = positive_mm("--strip-width", args.strip_width)
     factor = DEFAULT_STROKE_FACTOR_FE if args.stroke_fraction is None else args.stroke_fraction
@@ -169,7 +180,7 @@ def _run_fe(args: argparse.Namespace) -> int:
     from mpi4py import MPI
 
     from shell_fe.kresling_scene import DEFAULT_VERTEX_SIZE
-    from shell_fe.kresling_snap_nl import kresling_snap_fe
+    from shell_fe.kresling_snap_nl import FINE_MESH, kresling_snap_fe
 
     from ..cli import EXIT_NOT_CONVERGED
     from ..payloads import fe_snap_payload
@@ -178,11 +189,10 @@ def _run_fe(args: argparse.Namespace) -> int:
         design,
         stroke_factor=factor,
         n_steps=args.steps,
-        h=h,
         strip_width=w,
         stiffness=stiffness,
-        strip_along=0.5 * h,
         vertex_size=DEFAULT_VERTEX_SIZE,
+        **(FINE_MESH if args.fine else {"h": h, "strip_along": 0.5 * h}),
         vtk_path=args.vtk,
         checkpoint=args.checkpoint,
         allow_partial=True,

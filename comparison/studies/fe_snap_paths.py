@@ -1,11 +1,11 @@
 """The stored FE snap-through paths (``docs/shell_fe_snap.md``) and the check that a stored
 path applies to the model a report runs.
 
-A whole FE snap path with branch switching takes minutes to tens of minutes (graded
-h = 48 mm: 5-15 minutes on one core), too long for a report; ``python
-benchmarks/bench_shell_snap.py snap graded 48 N lam L0 --out DIR`` runs one and writes it
-as one JSON file into :data:`STORE_DIR` (the ``kresling snap --model shell-fe --json``
-payload plus the design, the mesh and the energies).  The report shows a stored path only
+A whole FE snap path with branch switching takes minutes (graded h = 48 mm: 0.3-11
+minutes on one core), too long for a report; ``python benchmarks/bench_shell_snap.py snap
+graded 48 N lam L0 --out DIR`` runs one and writes it as one JSON file into
+:data:`STORE_DIR` (the ``kresling snap --model shell-fe --json`` payload plus the design,
+the mesh, the drilling penalty and the energies).  The report shows a stored path only
 where its own short FE run of the same scene, the first phase and the first arc-length
 step (:func:`prefix_run`: the same code, mesh and options give the same states), equals
 the stored path's first states to :data:`SAME_RUN_RTOL`; elsewhere it says the stored path
@@ -45,15 +45,23 @@ PREFIX_ARC_STEPS = 1
 #: Keys of a stored path that identify its scene.
 SCENE_KEYS = ("h_mm", "strip_width_mm", "vertex_size_mm", "n_steps", "stroke_factor")
 
+#: Mesh keys a stored path may record beyond :data:`SCENE_KEYS` (``kresling_snap_fe``
+#: keywords, lengths in mm); absent: the defaults of the graded h meshes, ``strip_along``
+#: = h / 2, one element across each half strip, plate grading 0.5, no strip ends.
+MESH_KEYS = ("min_elements_across", "grading", "strip_end_mm", "strip_end_size_mm")
+
 #: The drilling penalty of a stored path that does not record its own (the files written
 #: before ``ShellOptions.drilling_length`` existed): the cell diameter, factor 1.
 LEGACY_DRILLING = {"drilling_factor": 1.0, "drilling_length": "diameter"}
 
 
 def stored_paths(directory: pathlib.Path | None = None) -> dict:
-    """The stored paths, ``(N, lam, L0 mm, h mm) -> payload``; an empty dict when the
-    directory is absent (an installation without the repository's ``benchmarks/``).  Of
-    two files of one design and mesh the later file name wins."""
+    """The stored paths, ``(N, lam, L0 mm, mesh) -> payload``; an empty dict when the
+    directory is absent (an installation without the repository's ``benchmarks/``).
+    ``mesh`` is the file name's part after the design, ``N8_lam0.8_L0_30mm_<mesh>.json``
+    (``bench_shell_snap.py snap`` names it: ``h48g`` is h = 48 mm graded to the ring
+    vertices, ``_a4_e0.5_s16_es0.5`` four elements across a strip, strip ends of 0.5 mm,
+    ``strip_along`` 16 mm, ends' elements of 0.5 mm)."""
     directory = STORE_DIR if directory is None else directory
     out = {}
     if not directory.is_dir():
@@ -61,7 +69,8 @@ def stored_paths(directory: pathlib.Path | None = None) -> dict:
     for path in sorted(directory.glob("*.json")):
         d = json.loads(path.read_text())
         g = d["design"]
-        out[(int(g["N"]), float(g["lam"]), float(g["L0_mm"]), float(d["h_mm"]))] = d
+        mesh = path.stem.split("mm_", 1)[1]
+        out[(int(g["N"]), float(g["lam"]), float(g["L0_mm"]), mesh)] = d
     return out
 
 
@@ -80,16 +89,21 @@ def scene_kwargs(stored: Mapping) -> dict:
     from shell_fe.kresling_snap_nl import SNAP_OPTIONS
 
     vs = stored["vertex_size_mm"]
-    return {
+    kwargs = {
         "options": replace(SNAP_OPTIONS, **drilling(stored)),
         "h": stored["h_mm"] * 1e-3,
         "strip_width": stored["strip_width_mm"] * 1e-3,
-        "strip_along": 0.5 * stored["h_mm"] * 1e-3,
+        "strip_along": stored.get("strip_along_mm", 0.5 * stored["h_mm"]) * 1e-3,
         "vertex_size": None if vs is None else vs * 1e-3,
         "n_steps": int(stored["n_steps"]),
         "stroke_factor": float(stored["stroke_factor"]),
         "allow_partial": True,
     }
+    for key in MESH_KEYS:
+        if stored.get(key) is not None:
+            value = stored[key]
+            kwargs[key.removesuffix("_mm")] = value * 1e-3 if key.endswith("_mm") else value
+    return kwargs
 
 
 def prefix_run(design, stored: Mapping):

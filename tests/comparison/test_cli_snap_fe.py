@@ -41,6 +41,27 @@ def test_fe_snap_bad_input_one_line_exit_2(extra, word, capsys, tmp_path, monkey
 def test_bar_hinge_snap_refuses_fe_options(capsys):
     assert main(["snap", *DESIGN, "--h", "8"]) == EXIT_USAGE
     assert "--h applies to --model shell-fe only" in capsys.readouterr().err
+    assert main(["snap", *DESIGN, "--fine"]) == EXIT_USAGE
+    assert "--fine applies to --model shell-fe only" in capsys.readouterr().err
+    assert main(["snap", "--model", "shell-fe", *DESIGN, "--fine", "--h", "8"]) == EXIT_USAGE
+    assert "give --h or --fine, not both" in capsys.readouterr().err
+
+
+def test_fe_snap_fine_runs_on_the_mesh_of_the_error_estimate(capsys, monkeypatch):
+    import shell_fe.kresling_snap_nl as mod
+
+    seen = {}
+
+    def stand_in(design, **kw):
+        seen.update(kw)
+        return _stand_in(**kw)
+
+    monkeypatch.setattr(mod, "kresling_snap_fe", stand_in)
+    assert main(["snap", "--model", "shell-fe", *DESIGN, "--fine", "--json"]) == 0
+    for key, value in mod.FINE_MESH.items():
+        assert seen[key] == value
+    assert seen["min_elements_across"] == 4
+    assert json.loads(capsys.readouterr().out)["h_mm"] == pytest.approx(48.0)
     assert main(["snap", *DESIGN, "--checkpoint", "x.npz"]) == EXIT_USAGE
     assert "--checkpoint applies to --model shell-fe only" in capsys.readouterr().err
 

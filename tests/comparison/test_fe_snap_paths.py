@@ -29,10 +29,12 @@ def _payload(u, F, **extra) -> dict:
 
 
 def test_stored_paths_reads_a_folder(tmp_path):
-    (tmp_path / "a.json").write_text(json.dumps(_payload([0, 1], [0, 2], F_snap_N=2.0)))
+    for mesh in ("h48g", "h48g_a4_e0.5_s16_es0.5"):
+        path = tmp_path / f"N8_lam0.8_L0_30mm_{mesh}.json"
+        path.write_text(json.dumps(_payload([0, 1], [0, 2], F_snap_N=len(mesh))))
     got = stored_paths(tmp_path)
-    assert list(got) == [(8, 0.8, 30.0, 48.0)]
-    assert got[(8, 0.8, 30.0, 48.0)]["F_snap_N"] == 2.0
+    assert sorted(got) == [(8, 0.8, 30.0, "h48g"), (8, 0.8, 30.0, "h48g_a4_e0.5_s16_es0.5")]
+    assert got[(8, 0.8, 30.0, "h48g")]["F_snap_N"] == 4
     assert stored_paths(tmp_path / "missing") == {}
 
 
@@ -74,19 +76,29 @@ def test_stored_path_summary_follows_from_its_path(key):
 
 
 def test_the_report_designs_have_stored_paths():
-    from comparison.report.sections.snap import DESIGNS, FE_H_MM
+    """Every design of the report has its graded h = 48 mm path, recorded with the snap's
+    drilling penalty, and (8, 0.8, 30) its fine-mesh path."""
+    from comparison.report.sections.snap import DESIGNS, FE_MESHES
+    from comparison.studies.fe_snap_paths import drilling
+    from shell_fe.kresling_snap_nl import SNAP_OPTIONS
 
     have = stored_paths()
     assert STORE_DIR.is_dir()
-    assert (8, 0.8, 30.0, FE_H_MM) in have
-    assert (10, 0.9, 15.0, FE_H_MM) in have
+    (graded, _), (fine, _) = FE_MESHES
+    for design in DESIGNS:
+        s = have[(*design, graded)]
+        assert drilling(s) == {"drilling_factor": SNAP_OPTIONS.drilling_factor,
+                               "drilling_length": SNAP_OPTIONS.drilling_length}  # fmt: skip
+        assert s["complete"]
+    assert (8, 0.8, 30.0, fine) in have
     assert {k[:3] for k in have} <= set(DESIGNS)
 
 
 def test_whole_path_kwargs_carry_the_stored_run_limits():
     """A recomputation of a whole stored path gets the limits its run had (a file that
     says none: the defaults, 40 switches and 400 steps); the sixth round's (10, 0.9, 15)
-    path needed 60 switches and 410 steps, more than the defaults."""
+    path needed 60 switches and 410 steps, more than the defaults; the thirteenth round's
+    was run with the same limits, 120 and 800)."""
     from comparison.studies.fe_snap_paths import scene_kwargs, whole_path_kwargs
 
     old = _payload([0, 1], [0, 2], h_mm=48.0, strip_width_mm=1.0, vertex_size_mm=0.0625,
@@ -95,7 +107,7 @@ def test_whole_path_kwargs_carry_the_stored_run_limits():
     assert kw["max_switches"] == 40
     assert kw["arc"].max_steps == 400
     assert {k: v for k, v in kw.items() if k not in ("arc", "max_switches")} == scene_kwargs(old)
-    stored = stored_paths()[(10, 0.9, 15.0, 48.0)]
+    stored = stored_paths()[(10, 0.9, 15.0, "h48g")]
     kw = whole_path_kwargs(stored)
     assert kw["max_switches"] == 120
     assert kw["arc"].max_steps == 800
@@ -121,3 +133,23 @@ def test_scene_kwargs_carry_the_stored_drilling_penalty():
     )["options"]
     assert (new.drilling_factor, new.drilling_length) == (3.0, "height")
     assert new.membrane_integration == SNAP_OPTIONS.membrane_integration == "full"
+
+
+def test_scene_kwargs_carry_the_stored_mesh():
+    """A stored path of the bands family recomputes on its own mesh; a file without the
+    mesh keys gets the graded h meshes' (strip_along = h / 2, nothing else)."""
+    from comparison.studies.fe_snap_paths import scene_kwargs
+
+    mesh = dict(h_mm=48.0, strip_width_mm=1.0, vertex_size_mm=0.0625, n_steps=40,
+                stroke_factor=1.1)  # fmt: skip
+    plain = scene_kwargs(_payload([0, 1], [0, 2], **mesh))
+    assert plain["strip_along"] == pytest.approx(24e-3)
+    assert not {"min_elements_across", "grading", "strip_end", "strip_end_size"} & set(plain)
+    bands = dict(strip_along_mm=16.0, min_elements_across=4, grading=0.5, strip_end_mm=0.5,
+                 strip_end_size_mm=0.5)  # fmt: skip
+    fine = scene_kwargs(_payload([0, 1], [0, 2], **bands, **mesh))
+    assert fine["strip_along"] == pytest.approx(16e-3)
+    assert fine["min_elements_across"] == 4
+    assert fine["grading"] == 0.5
+    assert fine["strip_end"] == pytest.approx(0.5e-3)
+    assert fine["strip_end_size"] == pytest.approx(0.5e-3)

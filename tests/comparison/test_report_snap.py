@@ -21,10 +21,10 @@ def test_snap_section_registered_and_left_out_of_quick():
     ):
         assert snap.n_steps(cfg) == 0
         assert snap.build(SimpleNamespace(cfg=cfg)) is None
-    # the full report with the FE: the bar-hinge paths and one FE run per design
+    # the full report with the FE: the bar-hinge paths and one FE run per design and mesh
     for extended in ((), ("specimen",), ("fe-snap",)):
         full = ReportConfig(quick=False, fe=True, extended=extended)
-        assert snap.n_steps(full) == 1 + len(snap.DESIGNS)
+        assert snap.n_steps(full) == 1 + len(snap.DESIGNS) * len(snap.FE_MESHES)
 
 
 def test_specimen_section_only_with_its_study():

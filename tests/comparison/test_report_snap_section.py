@@ -17,7 +17,7 @@ def _stored(F_first) -> dict:
     F = [0.0, F_first, 1.4, 1.6, 0.5, -0.2, 0.9]
     return {
         "design": {"N": 4, "lam": 0.7, "L0_mm": 30.0, "R_mm": 30.0},
-        "h_mm": snap.FE_H_MM,
+        "h_mm": 48.0,
         "strip_width_mm": 1.0,
         "vertex_size_mm": 0.0625,
         "n_steps": 20,
@@ -44,14 +44,17 @@ def test_snap_section_shows_a_stored_path_only_where_it_applies(tmp_path, monkey
     import comparison.studies.fe_snap_paths as store
 
     stored = _stored(1.0)
-    monkeypatch.setattr(store, "stored_paths", lambda: {(4, 0.7, 30.0, snap.FE_H_MM): stored})
+    fine = {**_stored(1.0), "min_elements_across": 4, "strip_end_mm": 0.5}
+    (graded, graded_name), (fine_mesh, fine_name) = snap.FE_MESHES
+    paths = {(4, 0.7, 30.0, graded): stored, (4, 0.7, 30.0, fine_mesh): fine}
+    monkeypatch.setattr(store, "stored_paths", lambda: paths)
     prefix = {"u_mm": stored["u_mm"][:4], "F_N": list(stored["F_N"][:4]), "runtime_s": 12.0}
     if not matches:
         prefix["F_N"][2] *= 1 + 1e-4  # another model: the states differ
     calls = []
 
     def fake_payload(design, s, whole):
-        calls.append((design.N, whole))
+        calls.append((design.N, s.get("min_elements_across", 1), whole))
         return prefix
 
     monkeypatch.setattr(snap, "_fe_payload", fake_payload)
@@ -64,22 +67,25 @@ def test_snap_section_shows_a_stored_path_only_where_it_applies(tmp_path, monkey
         cache_dir=None,
     )
     sec = snap.build(ctx)
-    assert calls == [(4, False)]  # only the design with a stored path runs the FE check
-    checks = {r["design"]: r for r in sec.tables["snap_fe_checks"]}
-    assert checks["(4, 0.7, 30)"]["shown"] is matches
-    assert checks["(8, 0.8, 30)"]["stored FE path"] == "none"
+    # only the design with stored paths runs the FE checks, one per mesh, each on its own
+    assert calls == [(4, 1, False), (4, 4, False)]
+    checks = {(r["design"], r["mesh"]): r for r in sec.tables["snap_fe_checks"]}
+    assert checks[("(4, 0.7, 30)", graded_name)]["shown"] is matches
+    assert checks[("(4, 0.7, 30)", fine_name)]["shown"] is matches
+    assert checks[("(8, 0.8, 30)", graded_name)]["stored FE path"] == "none"
     fe_rows = [r for r in sec.tables["snap_summary"] if r["model"] == "shell FE"]
     curve = sec.tables["snap_fe_curve"]
     if matches:
-        assert len(fe_rows) == 1
+        assert [r["mesh"] for r in fe_rows] == [graded_name, fine_name]
         assert fe_rows[0]["F_min_N"] == -0.2
-        assert len(curve) == len(stored["u_mm"])
+        assert len(curve) == 2 * len(stored["u_mm"])
         # the bar-hinge force at the FE shortenings, None past the bar-hinge stroke
         assert curve[1]["F_bar_hinge_N"] is not None
     else:
         assert fe_rows == []
         assert curve == []
-        assert checks["(4, 0.7, 30)"]["largest rel. difference"] > store.SAME_RUN_RTOL
+        largest = checks[("(4, 0.7, 30)", graded_name)]["largest rel. difference"]
+        assert largest > store.SAME_RUN_RTOL
     bar_rows = [r for r in sec.tables["snap_summary"] if r["model"] == "bar-hinge"]
     assert len(bar_rows) == len(snap.DESIGNS)
     assert (tmp_path / "figures" / "snap_fe_bar_hinge.png").exists()

@@ -2,12 +2,12 @@
 (:func:`shell_fe.kresling_snap_nl.kresling_snap_fe`, :func:`bar_hinge.snap.axial_snap_through`;
 ``docs/shell_fe_snap.md``).
 
-Full report with FE.  The bar-hinge paths are computed; the whole FE paths (5-15 minutes
-each on the graded h = 48 mm mesh) are the stored ones of
-:mod:`comparison.studies.fe_snap_paths`, each shown only where the report's own short FE
-run of its scene (the displacement phase and one arc-length step, 10-40 s) equals the
-stored path's first states.  ``kresling report --with fe-snap`` computes the whole FE paths
-instead (cached).
+Full report with FE.  The bar-hinge paths are computed; the whole FE paths (0.3-11
+minutes each serial on the graded h = 48 mm mesh, 10 minutes on two ranks on the fine
+mesh of (8, 0.8, 30)) are the stored ones of :mod:`comparison.studies.fe_snap_paths`,
+each shown only where the report's own short FE run of its scene (the displacement phase
+and one arc-length step) equals the stored path's first states.  ``kresling report --with
+fe-snap`` computes the whole FE paths instead (cached).
 """
 
 from __future__ import annotations
@@ -22,16 +22,21 @@ TITLE = "9. Axial snap-through: shell FE beside bar-hinge"
 #: The designs (N, lam, L0 mm) of the section; R = 30 mm.
 DESIGNS = ((8, 0.8, 30.0), (10, 0.9, 15.0), (8, 0.8, 15.0), (4, 0.7, 30.0))
 #: The FE mesh: h = 48 mm, strip_along = 24 mm, graded to the ring vertices (the mesh of
-#: the stored whole paths; not mesh-converged: for (8, 0.8, 30) its F_snap is 5.0 %
-#: above the value with a mesh error estimate of 0.9 %, 3.647 N, which needs a drilling
-#: factor of 100 in the elongated crease-band elements, ``docs/shell_fe_snap.md``,
-#: "Ninth round" to "Twelfth round").
+#: the stored whole paths; not mesh-converged: for (8, 0.8, 30) its F_snap is 6.1 %
+#: above 3.650 N, the value of a finer mesh with a mesh error estimate of 0.5 %,
+#: ``docs/shell_fe_snap.md``, "Ninth round" to "Thirteenth round").
 FE_H_MM = 48.0
+#: The stored-path meshes the section shows (``fe_snap_paths.stored_paths`` labels) and
+#: their names in the tables: the graded h = 48 mm mesh of every design, and for
+#: (8, 0.8, 30) the mesh of the F_snap study with a mesh error estimate of 0.5 %
+#: (crease bands 16 mm along with two elements across each half strip, strip ends of
+#: 0.5 mm; 142509 DOFs, ``docs/shell_fe_snap.md``, "Thirteenth round").
+FE_MESHES = (("h48g", "graded h 48 mm"), ("h48g_a4_e0.5_s16_es0.5", "fine (F_snap 0.5 %)"))
 
 
 def n_steps(cfg: ReportConfig) -> int:
-    """Progress items: the bar-hinge paths and one FE run per design."""
-    return 1 + len(DESIGNS) if (cfg.fe and not cfg.quick) else 0
+    """Progress items: the bar-hinge paths and one FE run per design and mesh."""
+    return 1 + len(DESIGNS) * len(FE_MESHES) if (cfg.fe and not cfg.quick) else 0
 
 
 def _bar_hinge() -> list[dict]:
@@ -80,11 +85,38 @@ def _fe_payload(design, stored: dict, whole: bool) -> dict:
     return fe_snap_payload(r)
 
 
+def _curve_rows(label: str, mesh_name: str, shown: dict, b: dict) -> list[dict]:
+    """The FE force along a shown path with the bar-hinge force at the same shortening
+    (``None`` past the bar-hinge stroke)."""
+    import numpy as np
+
+    return [
+        {
+            "design": label,
+            "mesh": mesh_name,
+            "u_mm": u,
+            "F_shell_fe_N": f,
+            "F_bar_hinge_N": float(np.interp(u, b["u_mm"], b["F_N"]))
+            if u <= b["u_mm"][-1]
+            else None,
+            "negative_pivots_fe": n,
+        }
+        for u, f, n in zip(shown["u_mm"], shown["F_N"], shown["negative_pivots"], strict=True)
+    ]
+
+
 def build(ctx: Context) -> Section | None:
     """The snap section (``None`` without the FE or in the quick report)."""
     from bar_hinge.design import KreslingDesign
     from comparison import figures
-    from comparison.studies.fe_snap_paths import applies, stored_paths, summary_row
+    from comparison.studies.fe_snap_paths import (
+        MESH_KEYS,
+        SCENE_KEYS,
+        applies,
+        drilling,
+        stored_paths,
+        summary_row,
+    )
 
     cfg = ctx.cfg
     if not cfg.fe or cfg.quick:
@@ -109,54 +141,47 @@ def build(ctx: Context) -> Section | None:
                 "complete": True,
             }
         )
-        s = stored.get((N, lam, L0, FE_H_MM))
-        panel = {"label": label, "bar_hinge": b, "stroke_mm": b["stroke_mm"], "shell_fe": None}
+        panel = {"label": label, "bar_hinge": b, "stroke_mm": b["stroke_mm"], "shell_fe": []}
         panels.append(panel)
-        if s is None:
-            checks.append({"design": label, "stored FE path": "none", "shown": False})
-            ctx.step(f"FE snap {label}: no stored path")
-            continue
-        design = KreslingDesign.from_mm(N, 30.0, L0, lam)
-        key = {
-            "what": "snap_fe_whole" if whole else "snap_fe_prefix",
-            "design": (N, lam, L0),
-            "scene": {k: s[k] for k in ("h_mm", "strip_width_mm", "vertex_size_mm",
-                                        "n_steps", "stroke_factor")},
-        }  # fmt: skip
-        run = ctx.cache.get(key, lambda d=design, s=s: _fe_payload(d, s, whole))
-        ctx.step(f"FE snap {label}")
-        shown = run if whole else s
-        chk = applies(s, run["u_mm"], run["F_N"])
-        ok = whole or chk["applies"]
-        checks.append(
-            {
-                "design": label,
-                "stored FE path": "computed now (--with fe-snap)" if whole else "stored",
-                "states compared": chk["states"],
-                "largest rel. difference": chk["max_rel_diff"],
-                "shown": ok,
-                "check run time [s]": run["runtime_s"],
+        for mesh, mesh_name in FE_MESHES:
+            s = stored.get((N, lam, L0, mesh))
+            if s is None:
+                if mesh == FE_MESHES[0][0]:
+                    checks.append({"design": label, "mesh": mesh_name,
+                                   "stored FE path": "none", "shown": False})  # fmt: skip
+                ctx.step(f"FE snap {label}, {mesh_name}: no stored path")
+                continue
+            design = KreslingDesign.from_mm(N, 30.0, L0, lam)
+            key = {
+                "what": "snap_fe_whole" if whole else "snap_fe_prefix",
+                "design": (N, lam, L0),
+                "mesh": mesh,
+                "scene": {k: s.get(k) for k in (*SCENE_KEYS, *MESH_KEYS, "strip_along_mm")},
+                "drilling": drilling(s),
             }
-        )
-        if not ok:
-            continue
-        row = summary_row(shown)
-        summary.append({"design": label, **row, "stroke_mm": shown["stroke_mm"]})
-        panel["shell_fe"] = shown
-        import numpy as np
-
-        curves += [
-            {
-                "design": label,
-                "u_mm": u,
-                "F_shell_fe_N": f,
-                "F_bar_hinge_N": float(np.interp(u, b["u_mm"], b["F_N"]))
-                if u <= b["u_mm"][-1]
-                else None,
-                "negative_pivots_fe": n,
-            }
-            for u, f, n in zip(shown["u_mm"], shown["F_N"], shown["negative_pivots"], strict=True)
-        ]
+            run = ctx.cache.get(key, lambda d=design, s=s: _fe_payload(d, s, whole))
+            ctx.step(f"FE snap {label}, {mesh_name}")
+            shown = run if whole else s
+            chk = applies(s, run["u_mm"], run["F_N"])
+            ok = whole or chk["applies"]
+            checks.append(
+                {
+                    "design": label,
+                    "mesh": mesh_name,
+                    "stored FE path": "computed now (--with fe-snap)" if whole else "stored",
+                    "states compared": chk["states"],
+                    "largest rel. difference": chk["max_rel_diff"],
+                    "shown": ok,
+                    "check run time [s]": run["runtime_s"],
+                }
+            )
+            if not ok:
+                continue
+            row = summary_row(shown)
+            summary.append({"design": label, **row, "mesh": mesh_name,
+                            "stroke_mm": shown["stroke_mm"]})  # fmt: skip
+            panel["shell_fe"].append({**shown, "mesh": mesh_name})
+            curves += _curve_rows(label, mesh_name, shown, b)
     img = figures.fe_snap_figure(panels, ctx.fig_dir / "snap_fe_bar_hinge.png")
     sec = Section(KEY, TITLE)
     sec.html += [
@@ -165,16 +190,21 @@ def build(ctx: Context) -> Section | None:
         "generalized displacement control to the stroke L<sub>(1)</sub> - "
         "L<sub>(0)</sub>. Shell FE: the geometrically nonlinear shell with the "
         "bar-consistent sections, displacement control then the displacement-controlled "
-        f"arc length, h = {FE_H_MM:g} mm graded to the ring vertices; where the followed "
+        f"arc length on the mesh of h = {FE_H_MM:g} mm graded to the ring vertices (every "
+        "design) and, for (8, 0.8, 30), on the fine mesh of the F_snap study; where the followed "
         "branch loses stability the module moves, at that shortening, to the stable state "
         "an energy descent finds (branch switching: a jump of the force at fixed "
         "shortening). F_min &lt; 0: bistable; u_state0: where the force is 0 again "
-        "(the stable state (0)). The FE values are not mesh-converged: for (8, 0.8, 30) "
-        "F_snap on this mesh is 5.0 % above 3.647 N, the value of a mesh with a mesh error "
-        "estimate of 0.9 %; that study needs a drilling factor of 100 in the elongated "
-        "crease-band elements (with the default of 1, used here, refining across the bands "
-        "softens the valley folds without converging), so the FE F_snap values here are "
-        "upper bounds (<code>docs/shell_fe_snap.md</code>, ninth to twelfth rounds).</p>",
+        "(the stable state (0)). The drilling penalty's length is each triangle's "
+        "smallest height (with the cell diameter the long crease-band elements let the "
+        "valley folds soften with every refinement across them). The graded h = 48 mm "
+        "values are not mesh-converged: for (8, 0.8, 30) F_snap there is 6.1 % above "
+        "3.650 N, the value of the fine mesh (crease bands 16 mm along, two elements "
+        "across each half strip, refined strip ends; mesh error estimate of F_snap "
+        "0.5 %), so the graded h = 48 mm F_snap values are upper bounds. F_min and "
+        "u_state0 have no error estimate: the jumps after the snap reach one of several "
+        "nearly equal stable states, which depends on the mesh "
+        "(<code>docs/shell_fe_snap.md</code>, ninth to thirteenth rounds).</p>",
         html_table(summary),
         f'<img src="{img}" alt="force against shortening, shell FE and bar-hinge">',
         "<h3>Stored FE paths: the check that they apply</h3>",
