@@ -20,11 +20,12 @@ Energy densities (isotropic, per region ``E, nu, t`` as DG0 fields; all [J/m^2])
 
 The drilling length ``h_d`` (``ShellOptions.drilling_length``) is the cell diameter
 (``"diameter"``, the longest edge) or the triangle's smallest height (``"height"``,
-``2 A / diameter``).  On elements of aspect ratio near 1 the two differ by a factor
-below 1.6 (``sqrt(3)/2`` on an equilateral triangle, ``1/sqrt(2)`` on half a square);
-on a sliver ``a`` long and ``b`` wide the diameter makes the penalty ``(a/b)^2`` times
-weaker than the height does, which softens the drilling rotation of long elements
-(the Kresling crease bands, ``docs/shell_fe_snap.md``, "Twelfth round").
+``2 A / diameter``).  On elements of aspect ratio near 1 the height is 0.5-0.87 of the
+diameter (``sqrt(3)/2`` on an equilateral triangle, ``1/2`` on half a square), so the
+height's penalty is 1.3-4 times the diameter's; on a sliver ``a`` long and ``b`` wide the
+diameter makes the penalty about ``(a/b)^2`` times weaker than the height does, which
+softens the drilling rotation of long elements (the Kresling crease bands,
+``docs/shell_fe_snap.md``, "Twelfth round").
 
 Membrane locking.  On a faceted mesh of a curved shell the P2
 displacement of a facet must match, at the shared nodes, the normal

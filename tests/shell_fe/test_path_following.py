@@ -41,7 +41,7 @@ def test_roof_thin_limit_point_with_the_snaps_drilling_length():
     """The snap's drilling penalty (``SNAP_OPTIONS``: the smallest height as its length)
     on the thin roof: the limit point against the published one as with the default
     (the cell diameter; this mesh's elements have an aspect ratio of 1.2, so the two
-    lengths differ by a factor of 1.6-2).  Measured: P_lim 585.82 against 585.72 (error
+    lengths differ by a factor of about 2).  Measured: P_lim 585.82 against 585.72 (error
     0.013 % against 0.030 %)."""
     from dataclasses import replace
 
