@@ -21,7 +21,8 @@ Run (serial; ``OMP_NUM_THREADS=1``):
   ``docs/shell_fe_snap.md``, "Ninth round" and "Tenth round").
 * ``PYTHONPATH=. python benchmarks/bench_shell_snap.py fsnap --bands [--design N lam L0]
   [--stroke-factor F] [--strip-along MM] [--strip-end MM] [--strip-end-size MM] [--vertex-size MM]
-  [--drilling D] [--drilling-length KIND] [k ...]`` - the crease bands refined across only
+  [--grading G] [--drilling D] [--drilling-length KIND] [k ...]`` - the crease bands refined
+  across only
   (default ``k`` = 1 2 4 8 elements across each half strip; strip_along 16 mm, strip ends
   0.5 mm with elements of 0.5 mm, ``--strip-end-size``; the arc length to ``F``, default
   0.3, of the stroke;
@@ -323,6 +324,7 @@ def fsnap_bands(
     strip_end_size_mm=0.5,
     vertex_size_mm=None,
     options=None,
+    grading=0.5,
 ) -> None:
     """F_snap of ``design`` with the crease bands refined across only: ``k`` elements across
     each half strip for every ``k`` of ``across_counts``, ``strip_along``, the unstructured
@@ -332,7 +334,7 @@ def fsnap_bands(
     default (:class:`_BandLevels`).  One Markdown row per level, then the
     estimates of :func:`_print_extrapolation` over the size across ``(w/2) / k`` [mm]."""
     bands = _BandLevels(strip_along_mm, strip_end_mm, strip_end_size_mm, vertex_size_mm,
-                        options)  # fmt: skip
+                        options, grading)  # fmt: skip
     d = _print_level_header(design, bands.title(), stroke_factor,
                             "| elements across a half strip | size across [mm] ")  # fmt: skip
     levels = []
@@ -346,13 +348,14 @@ class _BandLevels:
     """The meshes and shell options of the bands levels (:func:`fsnap_bands`,
     :func:`fsnap_bands_fixed`): everything but the count across fixed, sizes in mm;
     ``vertex_size_mm`` None: ``DEFAULT_VERTEX_SIZE``; ``options`` None:
-    ``SNAP_OPTIONS``."""
+    ``SNAP_OPTIONS``; ``grading`` the plates' (``MeshOptions.grading``)."""
 
     def __init__(self, strip_along_mm, strip_end_mm, strip_end_size_mm, vertex_size_mm=None,
-                 options=None) -> None:  # fmt: skip
+                 options=None, grading=0.5) -> None:  # fmt: skip
         from shell_fe.kresling_scene import DEFAULT_VERTEX_SIZE
         from shell_fe.kresling_snap_nl import SNAP_OPTIONS
 
+        self.grading = grading
         self.strip_along_mm = strip_along_mm
         self.strip_end_mm = strip_end_mm
         self.strip_end_size_mm = strip_end_size_mm
@@ -362,7 +365,7 @@ class _BandLevels:
     def title(self) -> str:
         return (f"bands refined across, strip_along {self.strip_along_mm:g} mm, strip ends "
                 f"{self.strip_end_mm:g} mm at {self.strip_end_size_mm:g} mm, vertex size "
-                f"{self.vertex * 1e3:g} mm, drilling factor "
+                f"{self.vertex * 1e3:g} mm, plate grading {self.grading:g}, drilling factor "
                 f"{self.options.drilling_factor:g}, drilling length "
                 f"{self.options.drilling_length}")  # fmt: skip
 
@@ -373,7 +376,7 @@ class _BandLevels:
                     min_elements_across=2 * k, vertex_size=self.vertex,
                     strip_end=self.strip_end_mm * 1e-3,
                     strip_end_size=self.strip_end_size_mm * 1e-3,
-                    options=self.options)  # fmt: skip
+                    grading=self.grading, options=self.options)  # fmt: skip
 
 
 def fsnap_bands_fixed(
@@ -386,6 +389,7 @@ def fsnap_bands_fixed(
     strip_end_size_mm=0.5,
     vertex_size_mm=None,
     options=None,
+    grading=0.5,
 ) -> None:
     """The force at the same shortenings on the levels of :func:`fsnap_bands`: displacement
     control of the top plate in ``n_steps`` uniform steps to ``u_end_mm`` [mm] on every
@@ -399,7 +403,7 @@ def fsnap_bands_fixed(
     from shell_fe.solve import SolverError
 
     bands = _BandLevels(strip_along_mm, strip_end_mm, strip_end_size_mm, vertex_size_mm,
-                        options)  # fmt: skip
+                        options, grading)  # fmt: skip
     N, lam, L0 = design
     d = KreslingDesign.from_mm(N, R_MM, L0, lam)
     factor = u_end_mm * 1e-3 / (d.module_length(1) - d.module_length(0))
@@ -579,14 +583,15 @@ def main() -> None:
                 fixed = (float(rest[i + 1]), int(rest[i + 2]))
                 del rest[i : i + 3]
             flags = _pop_flags(rest, ("--stroke-factor", "--strip-along", "--strip-end",
-                                      "--strip-end-size", "--vertex-size",
+                                      "--strip-end-size", "--vertex-size", "--grading",
                                       "--drilling", "--drilling-length"))  # fmt: skip
             vertex = flags.get("--vertex-size")
             mesh = dict(strip_along_mm=float(flags.get("--strip-along", 16.0)),
                         strip_end_mm=float(flags.get("--strip-end", 0.5)),
                         strip_end_size_mm=float(flags.get("--strip-end-size", 0.5)),
                         vertex_size_mm=None if vertex is None else float(vertex),
-                        options=_drilling_options(flags))  # fmt: skip
+                        options=_drilling_options(flags),
+                        grading=float(flags.get("--grading", 0.5)))  # fmt: skip
             counts = [int(a) for a in rest]
             if fixed is None:
                 fsnap_bands(counts or [1, 2, 4, 8], design,
