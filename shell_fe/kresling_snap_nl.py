@@ -72,7 +72,7 @@ SNAP_OPTIONS = ShellOptions(membrane_integration="full", drilling_length="height
 #: 0.5 mm with elements of 0.5 mm at the ring vertices, the plates graded from 62.5 um there
 #: (``kresling_scene.DEFAULT_VERTEX_SIZE``; ``h`` is inert on these graded meshes).  For
 #: (8, 0.8, 30) with w = 1 mm: 142509 DOFs, F_snap 3.650 N with a mesh error estimate of
-#: 0.5 %, the whole path in 589 s on two ranks (``docs/shell_fe_snap.md``, "Thirteenth
+#: 1.1 %, the whole path in 589 s on two ranks (``docs/shell_fe_snap.md``, "Thirteenth
 #: round"); other designs and strip widths were not studied on it.
 FINE_MESH = {
     "h": 48e-3,

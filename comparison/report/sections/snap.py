@@ -23,15 +23,15 @@ TITLE = "9. Axial snap-through: shell FE beside bar-hinge"
 DESIGNS = ((8, 0.8, 30.0), (10, 0.9, 15.0), (8, 0.8, 15.0), (4, 0.7, 30.0))
 #: The FE mesh: h = 48 mm, strip_along = 24 mm, graded to the ring vertices (the mesh of
 #: the stored whole paths; not mesh-converged: for (8, 0.8, 30) its F_snap is 6.1 %
-#: above 3.650 N, the value of a finer mesh with a mesh error estimate of 0.5 %,
+#: above 3.650 N, the value of a finer mesh with a mesh error estimate of 1.1 %,
 #: ``docs/shell_fe_snap.md``, "Ninth round" to "Thirteenth round").
 FE_H_MM = 48.0
 #: The stored-path meshes the section shows (``fe_snap_paths.stored_paths`` labels) and
 #: their names in the tables: the graded h = 48 mm mesh of every design, and for
-#: (8, 0.8, 30) the mesh of the F_snap study with a mesh error estimate of 0.5 %
+#: (8, 0.8, 30) the mesh of the F_snap study with a mesh error estimate of 1.1 %
 #: (crease bands 16 mm along with two elements across each half strip, strip ends of
 #: 0.5 mm; 142509 DOFs, ``docs/shell_fe_snap.md``, "Thirteenth round").
-FE_MESHES = (("h48g", "graded h 48 mm"), ("h48g_a4_e0.5_s16_es0.5", "fine (F_snap 0.5 %)"))
+FE_MESHES = (("h48g", "graded h 48 mm"), ("h48g_a4_e0.5_s16_es0.5", "fine (F_snap 1.1 %)"))
 
 
 def n_steps(cfg: ReportConfig) -> int:
@@ -201,7 +201,7 @@ def build(ctx: Context) -> Section | None:
         "values are not mesh-converged: for (8, 0.8, 30) F_snap there is 6.1 % above "
         "3.650 N, the value of the fine mesh (crease bands 16 mm along, two elements "
         "across each half strip, refined strip ends; mesh error estimate of F_snap "
-        "0.5 %), so the graded h = 48 mm F_snap values are upper bounds. F_min and "
+        "1.1 %), so the graded h = 48 mm F_snap values are upper bounds. F_min and "
         "u_state0 have no error estimate: the jumps after the snap reach one of several "
         "nearly equal stable states, which depends on the mesh "
         "(<code>docs/shell_fe_snap.md</code>, ninth to thirteenth rounds).</p>",
