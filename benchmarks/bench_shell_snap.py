@@ -67,6 +67,7 @@ import itertools
 import resource
 import sys
 import time
+from dataclasses import dataclass
 from typing import NamedTuple
 
 import dolfinx_solver  # noqa: F401
@@ -315,26 +316,13 @@ def fsnap_self_similar(
     _print_extrapolation(levels)
 
 
-def fsnap_bands(
-    across_counts,
-    design=(8, 0.8, 30.0),
-    stroke_factor=0.3,
-    strip_along_mm=16.0,
-    strip_end_mm=0.5,
-    strip_end_size_mm=0.5,
-    vertex_size_mm=None,
-    options=None,
-    grading=0.5,
-) -> None:
+def fsnap_bands(across_counts, bands: _BandLevels, design=(8, 0.8, 30.0),
+                stroke_factor=0.3) -> None:  # fmt: skip
     """F_snap of ``design`` with the crease bands refined across only: ``k`` elements across
-    each half strip for every ``k`` of ``across_counts``, ``strip_along``, the unstructured
-    strip ends (``strip_end_mm``, their element size ``strip_end_size_mm``) and the vertex
-    size (default ``DEFAULT_VERTEX_SIZE``) the same on every level; the arc length of
-    :func:`_arc_length_level`; ``options``: the shell options instead of the snap's
-    default (:class:`_BandLevels`).  One Markdown row per level, then the
-    estimates of :func:`_print_extrapolation` over the size across ``(w/2) / k`` [mm]."""
-    bands = _BandLevels(strip_along_mm, strip_end_mm, strip_end_size_mm, vertex_size_mm,
-                        options, grading)  # fmt: skip
+    each half strip for every ``k`` of ``across_counts``, everything else of ``bands`` the
+    same on every level; the arc length of :func:`_arc_length_level`.  One Markdown row per
+    level, then the estimates of :func:`_print_extrapolation` over the size across
+    ``(w/2) / k`` [mm]."""
     d = _print_level_header(design, bands.title(), stroke_factor,
                             "| elements across a half strip | size across [mm] ")  # fmt: skip
     levels = []
@@ -344,30 +332,39 @@ def fsnap_bands(
     _print_extrapolation(levels)
 
 
+@dataclass(frozen=True)
 class _BandLevels:
     """The meshes and shell options of the bands levels (:func:`fsnap_bands`,
-    :func:`fsnap_bands_fixed`): everything but the count across fixed, sizes in mm;
-    ``vertex_size_mm`` None: ``DEFAULT_VERTEX_SIZE``; ``options`` None:
-    ``SNAP_OPTIONS``; ``grading`` the plates' (``MeshOptions.grading``)."""
+    :func:`fsnap_bands_fixed`): everything but the count across, sizes in mm (the strip
+    ends ``strip_end_mm`` with elements of ``strip_end_size_mm``); ``vertex_size_mm`` None:
+    ``DEFAULT_VERTEX_SIZE``; ``options`` None: ``SNAP_OPTIONS``; ``grading`` the plates'
+    (``MeshOptions.grading``)."""
 
-    def __init__(self, strip_along_mm, strip_end_mm, strip_end_size_mm, vertex_size_mm=None,
-                 options=None, grading=0.5) -> None:  # fmt: skip
+    strip_along_mm: float = 16.0
+    strip_end_mm: float = 0.5
+    strip_end_size_mm: float = 0.5
+    vertex_size_mm: float | None = None
+    options: object = None
+    grading: float = 0.5
+
+    @property
+    def vertex(self) -> float:
         from shell_fe.kresling_scene import DEFAULT_VERTEX_SIZE
+
+        return DEFAULT_VERTEX_SIZE if self.vertex_size_mm is None else self.vertex_size_mm * 1e-3
+
+    @property
+    def shell_options(self):
         from shell_fe.kresling_snap_nl import SNAP_OPTIONS
 
-        self.grading = grading
-        self.strip_along_mm = strip_along_mm
-        self.strip_end_mm = strip_end_mm
-        self.strip_end_size_mm = strip_end_size_mm
-        self.vertex = DEFAULT_VERTEX_SIZE if vertex_size_mm is None else vertex_size_mm * 1e-3
-        self.options = SNAP_OPTIONS if options is None else options
+        return SNAP_OPTIONS if self.options is None else self.options
 
     def title(self) -> str:
+        o = self.shell_options
         return (f"bands refined across, strip_along {self.strip_along_mm:g} mm, strip ends "
                 f"{self.strip_end_mm:g} mm at {self.strip_end_size_mm:g} mm, vertex size "
                 f"{self.vertex * 1e3:g} mm, plate grading {self.grading:g}, drilling factor "
-                f"{self.options.drilling_factor:g}, drilling length "
-                f"{self.options.drilling_length}")  # fmt: skip
+                f"{o.drilling_factor:g}, drilling length {o.drilling_length}")  # fmt: skip
 
     def settings(self, k: int) -> dict:
         """``kresling_snap_fe`` mesh and option keywords of the level with ``k`` elements
@@ -376,34 +373,21 @@ class _BandLevels:
                     min_elements_across=2 * k, vertex_size=self.vertex,
                     strip_end=self.strip_end_mm * 1e-3,
                     strip_end_size=self.strip_end_size_mm * 1e-3,
-                    grading=self.grading, options=self.options)  # fmt: skip
+                    grading=self.grading, options=self.shell_options)  # fmt: skip
 
 
-def fsnap_bands_fixed(
-    across_counts,
-    u_end_mm: float,
-    n_steps: int,
-    design=(8, 0.8, 30.0),
-    strip_along_mm=16.0,
-    strip_end_mm=0.5,
-    strip_end_size_mm=0.5,
-    vertex_size_mm=None,
-    options=None,
-    grading=0.5,
-) -> None:
+def fsnap_bands_fixed(across_counts, u_end_mm: float, n_steps: int, bands: _BandLevels,
+                      design=(8, 0.8, 30.0)) -> None:  # fmt: skip
     """The force at the same shortenings on the levels of :func:`fsnap_bands`: displacement
     control of the top plate in ``n_steps`` uniform steps to ``u_end_mm`` [mm] on every
     level (no interpolation between levels, every state's negative pivots).  One Markdown
     row per level: DOFs, the force at every step [N], the largest number of negative
     pivots, the time; a level whose steps fail prints the failure and the next level runs.
-    Then the change from one level to the next at every step [%].  The other arguments as
-    in :func:`fsnap_bands`."""
+    Then the change from one level to the next at every step [%]."""
     from bar_hinge.design import KreslingDesign
     from shell_fe.kresling_snap_nl import kresling_snap_fe
     from shell_fe.solve import SolverError
 
-    bands = _BandLevels(strip_along_mm, strip_end_mm, strip_end_size_mm, vertex_size_mm,
-                        options, grading)  # fmt: skip
     N, lam, L0 = design
     d = KreslingDesign.from_mm(N, R_MM, L0, lam)
     factor = u_end_mm * 1e-3 / (d.module_length(1) - d.module_length(0))
@@ -586,18 +570,18 @@ def main() -> None:
                                       "--strip-end-size", "--vertex-size", "--grading",
                                       "--drilling", "--drilling-length"))  # fmt: skip
             vertex = flags.get("--vertex-size")
-            mesh = dict(strip_along_mm=float(flags.get("--strip-along", 16.0)),
-                        strip_end_mm=float(flags.get("--strip-end", 0.5)),
-                        strip_end_size_mm=float(flags.get("--strip-end-size", 0.5)),
-                        vertex_size_mm=None if vertex is None else float(vertex),
-                        options=_drilling_options(flags),
-                        grading=float(flags.get("--grading", 0.5)))  # fmt: skip
+            bands = _BandLevels(strip_along_mm=float(flags.get("--strip-along", 16.0)),
+                                strip_end_mm=float(flags.get("--strip-end", 0.5)),
+                                strip_end_size_mm=float(flags.get("--strip-end-size", 0.5)),
+                                vertex_size_mm=None if vertex is None else float(vertex),
+                                options=_drilling_options(flags),
+                                grading=float(flags.get("--grading", 0.5)))  # fmt: skip
             counts = [int(a) for a in rest]
             if fixed is None:
-                fsnap_bands(counts or [1, 2, 4, 8], design,
-                            float(flags.get("--stroke-factor", 0.3)), **mesh)  # fmt: skip
+                fsnap_bands(counts or [1, 2, 4, 8], bands, design,
+                            float(flags.get("--stroke-factor", 0.3)))  # fmt: skip
             else:
-                fsnap_bands_fixed(counts or [1, 2, 4], *fixed, design, **mesh)
+                fsnap_bands_fixed(counts or [1, 2, 4], *fixed, bands, design)
             return
         if "--self-similar" in rest:
             rest.remove("--self-similar")

@@ -287,7 +287,7 @@ def fe_snap_payload(result) -> dict:
         "vertex_size_mm": None if result.vertex_size is None else result.vertex_size * 1e3,
         "branch_switches": list(getattr(result, "switches", ())),
         "runtime_s": result.runtime,
-        **_drilling_keys(getattr(result, "options", None)),
+        **_drilling_keys(result.options),
     }
 
 

@@ -120,14 +120,13 @@ def test_scene_kwargs_carry_the_stored_drilling_penalty():
     """A stored path recomputes with the drilling penalty it records; a file that records
     none was computed before ``drilling_length`` existed, with the cell diameter and a
     factor of 1, and gets those, whatever the snap's default is now."""
-    from comparison.studies.fe_snap_paths import LEGACY_DRILLING, scene_kwargs
+    from comparison.studies.fe_snap_paths import scene_kwargs
     from shell_fe.kresling_snap_nl import SNAP_OPTIONS
 
     mesh = dict(h_mm=48.0, strip_width_mm=1.0, vertex_size_mm=0.0625, n_steps=20,
                 stroke_factor=1.1)  # fmt: skip
     old = scene_kwargs(_payload([0, 1], [0, 2], **mesh))["options"]
     assert (old.drilling_factor, old.drilling_length) == (1.0, "diameter")
-    assert LEGACY_DRILLING == {"drilling_factor": 1.0, "drilling_length": "diameter"}
     new = scene_kwargs(
         _payload([0, 1], [0, 2], drilling_factor=3.0, drilling_length="height", **mesh)
     )["options"]

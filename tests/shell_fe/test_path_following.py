@@ -8,6 +8,8 @@ About 25 s on the shared 2-core machine (both roofs).
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 import pytest
 
@@ -16,7 +18,9 @@ from shell_fe.path_following import ArcLengthOptions
 from shell_fe.verification_snap import hinged_roof
 
 
+@functools.cache
 def _thin_roof():
+    """The thin roof on 8x8 with the default options (computed once, read by three tests)."""
     return hinged_roof(
         8, 8, 6.35, w_max=30.0, arc_length=0.25, arc=ArcLengthOptions(1.0, max_arc_factor=2.0)
     )
