@@ -6,6 +6,7 @@ from __future__ import annotations
 import importlib.util
 import math
 import pathlib
+import sys
 
 import pytest
 
@@ -14,9 +15,13 @@ pytest.importorskip("dolfinx_solver")
 BENCH = pathlib.Path(__file__).parents[2] / "benchmarks" / "bench_shell_kresling_nl.py"
 
 
-def _bench():
-    spec = importlib.util.spec_from_file_location("bench_shell_kresling_nl", BENCH)
+def _bench(name: str = "bench_shell_kresling_nl"):
+    """The benchmark script ``benchmarks/<name>.py`` as a module (registered in
+    ``sys.modules`` before it runs, as the import system does, so that its dataclasses
+    resolve their annotations)."""
+    spec = importlib.util.spec_from_file_location(name, BENCH.with_name(f"{name}.py"))
     module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module
     spec.loader.exec_module(module)
     return module
 
@@ -66,11 +71,7 @@ def test_snap_extrapolation_recovers_a_known_limit_and_order():
     """bench_shell_snap.extrapolate: F = 3.7 + 0.002 s^1.6 on 24, 16, 12, 8, 6 mm gives the
     order and the limit from the three finest and from the least-squares fit of all five;
     p = 1 on the two finest lies below.  Differences that do not shrink fit no order."""
-    spec = importlib.util.spec_from_file_location(
-        "bench_shell_snap", BENCH.with_name("bench_shell_snap.py")
-    )
-    bench = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(bench)
+    bench = _bench("bench_shell_snap")
     levels = [(s, 3.7 + 0.002 * s**1.6) for s in (24.0, 16.0, 12.0, 8.0, 6.0)]
     est = bench.extrapolate(levels)
     assert est.order_three == pytest.approx(1.6, rel=1e-8)
