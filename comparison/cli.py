@@ -114,7 +114,7 @@ def mpi_rank() -> int:
 
 def report_error(message: str) -> None:
     """Print one error line on stderr (on MPI rank 0 only)."""
-    if mpi_rank() != 0:
+    if mpi_rank() != 0 or sys.stderr is None:
         return
     text = " ".join(str(message).split())  # one line, whatever the message holds
     with contextlib.suppress(OSError):  # stderr gone too: nothing left to tell
@@ -140,8 +140,75 @@ def _silence_stdout() -> None:
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
         os.close(devnull)
-    except (OSError, ValueError):
+    except (OSError, ValueError, AttributeError):  # AttributeError: a stream without a file
         pass
+
+
+#: The name of standard output in error lines (an ``OSError``'s file name).
+STDOUT_NAME = "standard output"
+#: Subcommands that print nothing on standard output (they run with it closed).
+QUIET_COMMANDS = frozenset({"report"})
+
+
+class _NamedStdout:
+    """``sys.stdout`` whose failed writes raise an ``OSError`` naming it (``/dev/full``:
+    ``No space left on device: standard output``); a reader that went away stays a
+    ``BrokenPipeError`` (exit status 141)."""
+
+    def __init__(self, stream) -> None:
+        self._stream = stream
+
+    def _named(self, call, *args):
+        try:
+            return call(*args)
+        except BrokenPipeError:
+            raise
+        except OSError as exc:
+            raise OSError(exc.errno, exc.strerror or str(exc), STDOUT_NAME) from None
+
+    def write(self, text: str) -> int:
+        return self._named(self._stream.write, text)
+
+    def flush(self) -> None:
+        self._named(self._stream.flush)
+
+    def __getattr__(self, name: str):
+        return getattr(self._stream, name)
+
+
+def _fd_closed(fd: int) -> bool:
+    try:
+        os.fstat(fd)
+    except OSError:
+        return True
+    return False
+
+
+def _occupy_closed_streams() -> bool:
+    """Point a closed file descriptor 1 or 2 at /dev/null; returns whether stdout was closed.
+
+    A closed descriptor would otherwise be the next file the run opens, and the C libraries'
+    output on "stdout" (Gmsh, PETSc) would land in that file.  A closed stderr gets a
+    ``sys.stderr`` on /dev/null (the exit status still tells the outcome).
+    """
+    closed_stdout = sys.stdout is None
+    for fd in (1, 2):
+        if _fd_closed(fd):
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            if devnull != fd:
+                os.dup2(devnull, fd)
+                os.close(devnull)
+    if sys.stderr is None:
+        sys.stderr = open(os.devnull, "w")  # noqa: SIM115 (the process's stderr from now on)
+    return closed_stdout
+
+
+def _refuse_closed_stdout(command: str) -> None:
+    if command not in QUIET_COMMANDS:
+        raise UsageError(
+            f"kresling {command}: standard output is closed, so its results have nowhere to "
+            "go; redirect it to a file (or to /dev/null to discard them)"
+        )
 
 
 def main(
@@ -170,9 +237,15 @@ def main(
     _signals.no_petsc_signal_handlers()  # SIGTERM must reach the handler below, also with FE
     # the executable takes SIGTERM in a thread once the FE stack is imported (METIS traps it)
     previous = _signals.install(_terminate_now if _AS_EXECUTABLE else None, watcher=_AS_EXECUTABLE)
+    stdout_closed = _occupy_closed_streams()
+    plain_stdout = sys.stdout
     try:
         argv = list(argv) if argv is not None else sys.argv[1:]
         args = build_parser(only=_subcommand(argv)).parse_args(argv)
+        if stdout_closed:
+            _refuse_closed_stdout(args.command)
+        else:
+            sys.stdout = _NamedStdout(plain_stdout)
         run = (commands or {}).get(args.command, args._run)
         _jit_locks.watch()
         with _signals.on_terminate(_jit_locks.release):  # the os._exit path of SIGTERM
@@ -200,6 +273,8 @@ def main(
     except OSError as exc:
         if exc.filename is None:
             raise
+        if exc.filename == STDOUT_NAME:
+            _silence_stdout()  # the interpreter's final flush of the rest must not fail again
         report_error(f"kresling: error: {exc.strerror or exc}: {exc.filename}")
         return EXIT_OS_ERROR
     except Exception as exc:
@@ -211,6 +286,8 @@ def main(
             return EXIT_NOT_CONVERGED
         raise
     finally:
+        if isinstance(sys.stdout, _NamedStdout):
+            sys.stdout = plain_stdout
         _signals.restore(previous)
 
 

@@ -75,7 +75,7 @@ def add_args(p: argparse.ArgumentParser) -> None:
         action="store_true",
         help="shell-fe: the mesh of the F_snap error estimate (crease bands 16 mm along, "
         "two elements across each half strip, refined strip ends; for (8, 0.8, 30) "
-        "an F_snap error estimate of 1.1 %, about 10 minutes on two ranks) instead of --h",
+        "an F_snap error estimate of 1.1 %%, about 10 minutes on two ranks) instead of --h",
     )
     p.add_argument(
         "--strip-width",

@@ -59,6 +59,8 @@ Y_MAX_RANGE_MM = (1e-6, 1_000.0)
 FACTOR_MAX = 1e12
 #: Largest scene file read [bytes] (a scene is a few hundred bytes).
 MAX_SCENE_BYTES = 1_000_000
+#: Deepest nesting of tables and arrays in a scene file (a scene needs 3).
+MAX_SCENE_DEPTH = 8
 #: Elements across a crease strip (shell FE mesh option).
 ELEMENTS_ACROSS_RANGE = (1, 16)
 
@@ -88,6 +90,36 @@ def load_scene(path: str | Path) -> Scene:
     return parse_scene(text, str(path))
 
 
+def _nesting_depth(value: Any) -> int:
+    """The depth of nested tables and arrays in ``value`` (a scalar is 0), without recursion."""
+    deepest, stack = 0, [(value, 0)]
+    while stack:
+        item, depth = stack.pop()
+        children = item.values() if isinstance(item, dict) else item
+        for child in children:
+            if isinstance(child, dict | list):
+                stack.append((child, depth + 1))
+        deepest = max(deepest, depth)
+    return deepest
+
+
+def _load_toml(text: str, source: str) -> dict:
+    """The TOML document of a scene; nesting deeper than :data:`MAX_SCENE_DEPTH` is refused."""
+    too_deep = SceneError(
+        f"{source}: tables and arrays nested deeper than {MAX_SCENE_DEPTH} levels; "
+        "a scene file nests at most 3 (e.g. [models.shell_fe] and an array)"
+    )
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise SceneError(f"{source}: invalid TOML: {exc}") from None
+    except RecursionError:
+        raise too_deep from None
+    if _nesting_depth(data) > MAX_SCENE_DEPTH:
+        raise too_deep
+    return data
+
+
 def parse_scene(text: str, source: str = "<scene>") -> Scene:
     """Parse and validate the text of a scene file; ``SceneError`` names key and line.
 
@@ -99,10 +131,7 @@ def parse_scene(text: str, source: str = "<scene>") -> Scene:
     :func:`meshes.layout.max_strip_width`).
     """
     where = Where(text, source)
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise SceneError(f"{source}: invalid TOML: {exc}") from None
+    data = _load_toml(text, source)
     where.unknown(data, _TOP_KEYS, None)
     name = data.get("name", Path(source).stem)
     if not isinstance(name, str) or not name.strip() or len(name) > 200:
@@ -233,10 +262,13 @@ def _parse_cases(data: dict, where: Where) -> tuple[Case, ...]:
         if (
             not isinstance(states, list)
             or not states
-            or any(isinstance(s, bool) or s not in (0, 1) for s in states)
+            or any(isinstance(s, bool) or not isinstance(s, int) or s not in (0, 1) for s in states)
         ):
             raise where.error(
-                f"must be a non-empty list of 0/1, got {states!r}", "states", "case", i
+                f"must be a non-empty list of the integers 0 and 1, got {states!r}",
+                "states",
+                "case",
+                i,
             )
         if len(states) > max_modules:
             raise where.error(

@@ -51,6 +51,8 @@ def test_parse_good_scene():
         (("steps = 2", "steps = 0"), "models.bar_hinge.steps", 14),
         (("states = [0, 0]", "states = [0, 1]"), "case.states", 11),
         (("states = [0, 0]", "states = [0, 2]"), "case.states", 11),
+        (("states = [0, 0]", "states = [0.0, 0.0]"), "case.states", 11),  # like N = 8.0
+        (("N = 8", "N = 8.0"), "design.N", 4),
         (('test = "bend"', 'test = "twist"'), "case.test", 10),
         (("steps = 2", "steps = 2\nsupport = 'glue'"), "models.bar_hinge.support", 15),
         (("R_mm = 30", "R_mm = 30\ncolour = 1"), "design.colour", 8),
@@ -114,3 +116,33 @@ def test_run_bad_scene_is_one_line(tmp_path, capsys):
 def test_run_missing_file(tmp_path, capsys):
     assert main(["run", str(tmp_path / "nope.toml"), "--out", str(tmp_path / "o")]) == 2
     assert "cannot read" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("depth", [9, 3000, 5000])
+@pytest.mark.parametrize("kind", ["array", "inline table"])
+def test_deeply_nested_scene_is_one_line(tmp_path, capsys, depth, kind):
+    """Nesting is bounded (MAX_SCENE_DEPTH): no RecursionError however deep the file."""
+    from comparison.scene.parse import MAX_SCENE_DEPTH
+
+    opening, closing = ("[", "]") if kind == "array" else ("{a = ", "}")
+    path = tmp_path / "deep.toml"
+    path.write_text(GOOD + "extra = " + opening * depth + "1" + closing * depth + "\n")
+    assert main(["run", str(path), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1
+    assert f"nested deeper than {MAX_SCENE_DEPTH} levels" in err
+    assert str(path) in err
+    assert not (tmp_path / "o").exists()
+
+
+def test_nesting_depth_of_the_shipped_scenes_is_within_the_bound():
+    import tomllib
+    from pathlib import Path
+
+    from comparison.scene.parse import MAX_SCENE_DEPTH, _nesting_depth
+
+    scenes = sorted((Path(__file__).parents[2] / "comparison" / "scenes").glob("*.toml"))
+    assert scenes
+    depths = [_nesting_depth(tomllib.loads(p.read_text())) for p in scenes]
+    assert max(depths) == 3 < MAX_SCENE_DEPTH
+    assert _nesting_depth({"a": [[1]], "b": 2}) == 2
