@@ -35,8 +35,9 @@ THIRD_PARTY = {
     "comparison": None,  # anything of the environment
 }
 #: Optional third-party packages that one module alone may import (inside the package's
-#: allowance above): numba only in the compiled kernel, imported only when it is chosen.
-OPTIONAL = {"bar_hinge._compiled": {"numba"}}
+#: allowance above): numba only in the compiler of the compiled kernels
+#: (``bar_hinge._compiled.jit``), imported only when the compiled kernel is chosen.
+OPTIONAL = {"bar_hinge._compiled.jit": {"numba"}}
 #: Project packages each package may import.
 PROJECT = {
     "bar_hinge": {"bar_hinge"},
@@ -143,10 +144,11 @@ def test_the_checker_resolves_relative_imports():
 
 
 def test_numba_only_in_the_compiled_kernel():
-    assert _violations(ROOT / "bar_hinge" / "_compiled.py", "import numba\n") == []
-    found = _violations(ROOT / "bar_hinge" / "structure.py", "import numba\n")
-    assert len(found) == 1
-    assert "numba" in found[0]
+    assert _violations(ROOT / "bar_hinge" / "_compiled" / "jit.py", "import numba\n") == []
+    for other in ("structure.py", "_compiled/assembly.py"):
+        found = _violations(ROOT / "bar_hinge" / other, "import numba\n")
+        assert len(found) == 1
+        assert "numba" in found[0]
 
 
 def test_the_checker_finds_a_violation():

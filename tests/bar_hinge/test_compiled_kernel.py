@@ -15,6 +15,7 @@
 * the compiled Newton corrector on a path through unstable states (where it hands the
   iterations with a tangent that is not positive definite back to numpy's or scipy's LU):
   the same stability record, iterations and K_B as the numpy kernel; a NaN state refused;
+* the numba cache of every compiled kernel tied to the sources of the whole package;
 * the kernel switch: names, ``auto``, the default restored after the block, a clear error for
   an unknown name or a missing numba, the process default from ``KRESLING_KERNEL`` (fresh
   processes), and the sweep's choice.
@@ -221,6 +222,30 @@ def test_the_compiled_corrector_refuses_a_nan_state():
         _compiled.NOT_POSITIVE_DEFINITE,
         _compiled.SINGULAR,
     )
+
+
+def test_every_kernel_cache_is_tied_to_the_package_sources():
+    """numba checks a cached kernel only against its own file, not against the kernels it
+    calls from other files (the assembly calls the bars' and hinges' modules, the corrector
+    the assembly and the envelope Cholesky); ``bar_hinge._compiled.jit`` extends the stamp of
+    every kernel by a hash of all modules of the package, so that an edit of any of them
+    recompiles every kernel (as the single module did)."""
+    from pathlib import Path
+
+    from bar_hinge._compiled import jit
+
+    with element_kernel("numba"):
+        pass  # imports and loads the whole package
+    package = Path(jit.__file__).parent
+    with_kernels = {p.stem for p in package.glob("*.py")} - {"__init__", "jit", "loader"}
+    # every module's kernels are compiled by jit.jit, and every kernel carries the stamp
+    assert {k.py_func.__module__.rpartition(".")[2] for k in jit.KERNELS} == with_kernels
+    assert len(jit.KERNELS) == len({id(k) for k in jit.KERNELS})
+    for kernel in jit.KERNELS:
+        stamp = kernel._cache._cache_file._source_stamp
+        assert isinstance(stamp, tuple)
+        assert stamp[1] == jit.SOURCES_HASH
+    assert jit._package_sources_hash() == jit.SOURCES_HASH
 
 
 def test_the_kernel_switch():
