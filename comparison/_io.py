@@ -9,8 +9,12 @@ follow these rules (docs/report_reliability.md):
   other existing non-empty directory is refused, with a message saying how to proceed;
   an existing empty directory is used.  A regular file is never replaced by a
   directory, nor a directory by a file;
-* the stamp also lists the top-level entries the writer made: a stamped directory to
-  which the user has since added files of their own is refused too (move them out);
+* the stamp also lists every entry the writer made (relative paths, files and directories
+  at every depth): a stamped directory to which the user has since added a file of their
+  own, anywhere in its tree, is refused too (move it out).  A stamp of version 1 (older
+  kresling) lists the top-level entries only: there a nested entry counts as the tool's only
+  if its status-change time (``ctime``) is not later than the stamp's; any entry created,
+  moved in or changed since is refused;
 * the current directory (or one of its parents) is never replaced: the shell of the
   user would be left in a deleted directory;
 * the directory is built next to the target as ``.NAME.tmp-PID-XXXXXXXX`` and renamed
@@ -23,6 +27,13 @@ follow these rules (docs/report_reliability.md):
   directories that are empty or hold a stamp are ever removed.  The PID test assumes
   one host per file system; on a shared file system a leftover of another host's live
   run is kept until its PID is free here as well.
+
+Single output files (``pattern --out``, ``mesh --out``, figures, ``--vtk``) follow
+:func:`comparison._paths.check_output_file`: an existing file is replaced only if it
+carries the mark of :mod:`meshes.files` (written by kresling) or the command got
+``--force``.  Paths that can never work (a name longer than ``NAME_MAX``, a path longer
+than ``PATH_MAX``) are refused before any work.  A write that fails (a full disk) raises
+an ``OSError`` naming the file and leaves no temporary or partial file.
 """
 
 from __future__ import annotations
@@ -32,12 +43,22 @@ import os
 import re
 import secrets
 import shutil
-import tempfile
 import time
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
+from meshes.files import atomic_file, errors_naming
+
+from ._paths import (  # noqa: F401 (re-exported: the path checks of every command)
+    NAME_MAX,
+    PATH_MAX,
+    check_dir_name,
+    check_output_dir,
+    check_output_file,
+    check_path_length,
+    check_replaceable_files,
+)
 from ._signals import (  # noqa: F401 (no_petsc_signal_handlers re-exported)
     checkpoint,
     deferred,
@@ -45,41 +66,32 @@ from ._signals import (  # noqa: F401 (no_petsc_signal_handlers re-exported)
     on_terminate,
 )
 
-#: Version line written into the stamp file of every output directory.
-STAMP_VERSION = "1"
+#: Version line written into the stamp file of every output directory (2: the whole tree
+#: is listed; 1: the top-level entries only).
+STAMP_VERSION = "2"
 #: Stamp file of a report directory (``kresling report``).
 REPORT_STAMP = ".kresling-report"
 #: Stamp file of a scene output directory (``kresling run``).
 RUN_STAMP = ".kresling-run"
 #: Leftover temporary directories without a PID are removed after this age [s].
 STALE_AFTER_S = 3600.0
+#: errno values of a write that failed for lack of room or of the device.
+WRITE_ERRNOS = frozenset({errno.ENOSPC, errno.EDQUOT, errno.EFBIG, errno.EIO, errno.EROFS})
 
 
 def atomic_write_text(path: str | Path, text: str) -> Path:
     """Write ``text`` to ``path`` through a temporary file and an atomic rename.
 
-    The file gets mode ``0o666`` masked by the umask, like ``open(path, "w")``.
+    The file gets mode ``0o666`` masked by the umask, like ``open(path, "w")``; the
+    directory is created if needed.  A failed write (a full disk) raises an ``OSError``
+    naming ``path`` and leaves ``path`` as it was, with no temporary file.
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
-    try:
-        os.fchmod(fd, 0o666 & ~_umask())
-        with os.fdopen(fd, "w") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    with atomic_file(path, mark=False) as tmp, open(tmp, "w") as fh:
+        fh.write(text)
+        fh.flush()
     return path
-
-
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
 
 
 # ------------------------------------------------------------------ output directories
@@ -109,6 +121,9 @@ def check_replaceable_dir(path: str | Path, option: str, stamp: str) -> Path:
     with other content, the current directory or one of its parents.
     """
     text = str(path)
+    if text.strip():
+        check_path_length(text, option)
+        check_dir_name(text, option)
     path = Path(text)
     if path.is_symlink():
         raise ValueError(
@@ -165,24 +180,57 @@ def check_replaceable_dir(path: str | Path, option: str, stamp: str) -> Path:
 
 
 def _stamp_text(stamp: str, names: list[str] | None = None) -> str:
-    """The stamp file: a version line, then the top-level entries the writer made."""
+    """The stamp file: a version line, then every entry the writer made (relative paths)."""
     lines = [f"{stamp.lstrip('.')} output, stamp version {STAMP_VERSION}"]
     lines += sorted(names or [])
     return "\n".join(lines) + "\n"
 
 
-def _foreign_entries(path: Path, stamp: str) -> list[str]:
-    """Top-level entries of the stamped directory ``path`` that its stamp does not list.
+def _tree(root: Path) -> list[str]:
+    """Every entry below ``root`` (files, directories, links; not followed), as relative
+    POSIX paths.  ``OSError`` if a directory of the tree cannot be read."""
 
-    A stamp with no listing (written while the directory was being built) lists nothing
-    to protect: only ``stamp`` itself is known then, so every other entry is foreign.
+    def fail(exc: OSError) -> None:
+        raise exc
+
+    found = []
+    for top, dirs, files in os.walk(root, onerror=fail):
+        rel = Path(top).relative_to(root).as_posix()
+        found += [name if rel == "." else f"{rel}/{name}" for name in dirs + files]
+    return found
+
+
+def _read_stamp(path: Path) -> tuple[int, set[str], float]:
+    """The version, the listed entries and the ``ctime`` [s] of the stamp file ``path``."""
+    text = path.read_text(encoding="utf-8", errors="surrogateescape")
+    first, *listed = text.split("\n")
+    version = re.search(r"stamp version (\d+)\s*$", first)
+    return (int(version.group(1)) if version else 1), set(listed), path.lstat().st_ctime
+
+
+def _foreign_entries(path: Path, stamp: str) -> list[str]:
+    """Entries of the stamped directory ``path``, at any depth, that kresling did not write.
+
+    Version 2 stamps list the whole tree: an entry not listed is foreign.  Version 1 stamps
+    list the top-level entries only: a top-level entry not listed is foreign, and so is a
+    nested entry whose ``ctime`` is later than the stamp's (created, moved in or changed
+    after the stamp was written).  A stamp with no listing (written while the directory was
+    being built) lists nothing to protect: every entry but the stamp is foreign.  A stamp or
+    a directory that cannot be read makes the whole directory foreign.
     """
     try:
-        listed = set((path / stamp).read_text().splitlines()[1:])
-        present = {p.name for p in path.iterdir()}
-    except (OSError, UnicodeDecodeError):
-        return []
-    return sorted(present - listed - {stamp})
+        version, listed, written = _read_stamp(path / stamp)
+        present = [e for e in _tree(path) if e != stamp]
+        if version >= 2:
+            return sorted(e for e in present if e not in listed)
+        return sorted(
+            e
+            for e in present
+            if ("/" not in e and e not in listed)
+            or ("/" in e and (path / e).lstat().st_ctime > written)
+        )
+    except OSError:
+        return ["(a stamp or a directory that cannot be read)"]
 
 
 def _looks_like_old_report(path: Path) -> bool:
@@ -277,18 +325,18 @@ def atomic_directory(
             shutil.rmtree(old, ignore_errors=True)
         tmp = _make_dir(path.parent, f".{path.name}.tmp-{os.getpid()}-")
     except OSError as exc:  # before any work: a bad path, as one line
+        if exc.errno in WRITE_ERRNOS:  # a full disk is no bad input: exit 1
+            raise OSError(exc.errno, exc.strerror, text) from None
         raise ValueError(
             f"{option} {text!r} cannot be created: {exc.strerror or exc} in {path.parent}"
         ) from None
     try:
         with on_terminate(lambda: shutil.rmtree(tmp, ignore_errors=True)):
-            (tmp / stamp).write_text(_stamp_text(stamp))
+            _write_stamp(tmp / stamp, _stamp_text(stamp))
             yield tmp
             checkpoint()  # a SIGTERM that arrived inside a finalizer stops the commit too
             with deferred():  # never half-replaced: a SIGTERM waits for the renames
-                (tmp / stamp).write_text(
-                    _stamp_text(stamp, [p.name for p in tmp.iterdir() if p.name != stamp])
-                )
+                _write_stamp(tmp / stamp, _stamp_text(stamp, [e for e in _tree(tmp) if e != stamp]))
                 check_replaceable_dir(path, option, stamp)
                 old = None
                 if path.exists():
@@ -302,77 +350,36 @@ def atomic_directory(
                     raise
                 if old is not None:
                     shutil.rmtree(old, ignore_errors=True)
-    except BaseException:
+    except BaseException as exc:
         shutil.rmtree(tmp, ignore_errors=True)
+        if isinstance(exc, OSError):
+            public = _public_error(exc, tmp, text)
+            if public is not exc:
+                raise public from exc
         raise
 
 
-# ------------------------------------------------------------------ path checks
-def _describe_parent(parent: Path) -> str | None:
-    """Why files cannot be created in ``parent`` (None if they can)."""
-    if not parent.exists():
-        ancestor = parent
-        while not ancestor.exists() and ancestor != ancestor.parent:
-            ancestor = ancestor.parent
-        if ancestor.exists() and not ancestor.is_dir():
-            return f"{ancestor} is a file, not a directory"
-        return f"directory {parent} does not exist"
-    if not parent.is_dir():
-        return f"{parent} is a file, not a directory"
-    try:  # a real probe: permission bits say nothing for root or on read-only mounts
-        fd, probe = tempfile.mkstemp(prefix=".kresling-probe-", dir=parent)
-    except OSError as exc:
-        return f"directory {parent} is not writable ({exc.strerror})"
-    os.close(fd)
-    os.unlink(probe)
-    return None
+def _write_stamp(path: Path, text: str) -> None:
+    """Write the stamp file ``path``; an ``OSError`` names it."""
+    with errors_naming(path):
+        path.write_text(text, encoding="utf-8", errors="surrogateescape")
 
 
-def check_output_file(path: str | Path, option: str) -> Path:
-    """Check, before any work starts, that a file can be written at ``path``.
+def _public_error(exc: OSError, tmp: Path, text: str) -> OSError:
+    """``exc`` naming the file under the output directory ``text`` instead of under ``tmp``.
 
-    The parent directory must exist and be writable; ``path`` must not be an existing
-    directory, nor an existing file that cannot be overwritten.  Raises ``ValueError``
-    with one line naming ``option`` otherwise.
+    A write error that names no file (a failed ``write``) names ``text`` itself; other
+    errors, and ``BrokenPipeError`` (standard output), are returned unchanged.
     """
-    text = str(path)
-    if not text.strip():
-        raise ValueError(f"{option} must be a file path, got an empty string")
-    path = Path(text)
-    if path.is_dir():
-        raise ValueError(f"{option} {text!r} is a directory; give a file path")
-    parent = path.parent if str(path.parent) else Path(".")
-    reason = _describe_parent(parent)
-    if reason is not None:
-        raise ValueError(f"{option} {text!r} cannot be written: {reason}")
-    if path.exists() and not path.is_file():
-        raise ValueError(
-            f"{option} {text!r} is not a regular file (a device or a pipe); give a file path"
-        )
-    if path.exists() and not os.access(path, os.W_OK):
-        raise ValueError(f"{option} {text!r} cannot be written: the file is read-only")
-    return path
-
-
-def check_output_dir(path: str | Path, option: str) -> Path:
-    """Check, before any work starts, that ``path`` can be a directory of output files.
-
-    ``path`` may exist as a writable directory, or not exist with a writable parent
-    (it is then created by the writer).  A regular file is refused, never replaced.
-    """
-    text = str(path)
-    if not text.strip():
-        raise ValueError(f"{option} must be a directory path, got an empty string")
-    path = Path(text)
-    if path.exists() or path.is_symlink():
-        if not path.is_dir():
-            raise ValueError(f"{option} {text!r} is a file, not a directory; give a directory")
-        reason = _describe_parent(path)
-        if reason is not None:
-            raise ValueError(f"{option} {text!r} cannot be written: {reason}")
-        return path
-    parent = path.parent if str(path.parent) else Path(".")
-    reason = _describe_parent(parent)
-    if reason is not None:
-        raise ValueError(f"{option} {text!r} cannot be created: {reason}")
-    return path
+    if isinstance(exc, BrokenPipeError):
+        return exc
+    if exc.filename is None:
+        if exc.errno not in WRITE_ERRNOS:
+            return exc
+        return OSError(exc.errno, exc.strerror or str(exc), text)
+    try:
+        rel = Path(os.fsdecode(exc.filename)).relative_to(tmp)
+    except (TypeError, ValueError):
+        return exc
+    shown = text if str(rel) == "." else os.path.join(text, rel)
+    return OSError(exc.errno, exc.strerror or str(exc), shown)

@@ -1,4 +1,11 @@
-"""SIGTERM as an exception in the main thread, so that clean-up code runs.
+"""SIGTERM and SIGHUP as an exception in the main thread, so that clean-up code runs.
+
+SIGHUP (the terminal closed, an SSH session lost) ends a run like SIGTERM: everything below
+holds for both; :attr:`Terminated.signum` and :func:`received` say which one came.  A
+SIGHUP that is ignored when :func:`install` runs (``nohup kresling ...``) stays ignored.
+Once the FE stack is loaded, UCX (under MPICH) has a SIGHUP handler of its own (its debug
+signal, ``UCX_DEBUG_SIGNO``), which swallowed the signal; the watcher thread below takes
+it first.
 
 The handler raises :class:`Terminated` where the main thread is.  Raised inside a
 finalizer (``__del__``, e.g. of a PETSc object), Python would only print and drop it;
@@ -43,6 +50,7 @@ import threading
 from collections.abc import Callable, Iterator
 
 __all__ = [
+    "ENDING",
     "Terminated",
     "checkpoint",
     "deferred",
@@ -50,6 +58,7 @@ __all__ = [
     "no_petsc_signal_handlers",
     "on_terminate",
     "petsc_loaded",
+    "received",
     "restore",
 ]
 
@@ -59,7 +68,11 @@ FE_STACK = frozenset({"dolfinx", "dolfinx_solver", "mpi4py", "petsc4py", "slepc4
 #: Interrupts a blocking call of the main thread once the watcher has handed SIGTERM on.
 _WAKE = signal.SIGURG
 
-_pending = False
+#: The signals that end a run (SIGTERM, SIGHUP).
+ENDING = (signal.SIGTERM, signal.SIGHUP)
+
+_pending: int | None = None  # the ending signal that arrived and was not raised yet
+_handled: frozenset[int] = frozenset()  # the ending signals whose handler is ours
 _deferring = 0
 _exit_now: Callable[[], None] | None = None
 _cleanups: list[Callable[[], None]] = []
@@ -79,7 +92,23 @@ _exit_when: Callable[[], bool] = petsc_loaded
 
 
 class Terminated(BaseException):
-    """SIGTERM arrived; unwinds like KeyboardInterrupt (not caught by ``except Exception``)."""
+    """SIGTERM or SIGHUP arrived; unwinds like KeyboardInterrupt (not caught by ``except
+    Exception``).
+
+    Attributes
+    ----------
+    signum : int
+        The signal (default SIGTERM).
+    """
+
+    def __init__(self, signum: int = signal.SIGTERM) -> None:
+        super().__init__(signum)
+        self.signum = int(signum)
+
+
+def received() -> int | None:
+    """The ending signal that arrived (SIGTERM or SIGHUP) and was not raised yet, or None."""
+    return _pending
 
 
 def _in_finalizer(frame) -> bool:
@@ -102,12 +131,12 @@ def _act(frame) -> None:
     if _exit_now is not None and _exit_when():
         _terminate_without_unwinding()
     if not _in_finalizer(frame):
-        raise Terminated()
+        raise Terminated(_pending or signal.SIGTERM)
 
 
 def _handler(signum, frame) -> None:
     global _pending
-    _pending = True
+    _pending = signum
     if not _deferring:
         _act(frame)
 
@@ -117,15 +146,23 @@ def _ignore(signum, frame) -> None:
 
 
 def _watch() -> None:
-    """The watcher thread: SIGTERM, blocked everywhere, to the main thread's handler."""
+    """The watcher thread: the ending signals, blocked everywhere, to the main thread's
+    handler."""
     while True:
-        signal.sigwait({signal.SIGTERM})
-        if not _watching:  # restored meanwhile: the main thread takes it again
-            os.kill(os.getpid(), signal.SIGTERM)
+        signum = signal.sigwait(set(ENDING))
+        if not _watching or signum not in _handled:  # the main thread takes it again
+            _stop_watching_in_thread(signum)
             continue
-        _thread.interrupt_main(signal.SIGTERM)
+        _thread.interrupt_main(signum)
         with contextlib.suppress(OSError, ValueError):
             signal.pthread_kill(threading.main_thread().ident, _WAKE)
+
+
+def _stop_watching_in_thread(signum: int) -> None:
+    """A signal the watcher no longer hands on: deliver it to the process as it is."""
+    if signal.getsignal(signum) == signal.SIG_IGN:
+        return
+    os.kill(os.getpid(), signum)
 
 
 def _start_watching() -> None:
@@ -133,7 +170,7 @@ def _start_watching() -> None:
     if _watching or threading.current_thread() is not threading.main_thread():
         return  # the stack imported outside the main thread: the signal stays as it was
     _previous_wake = signal.signal(_WAKE, _ignore)  # no SA_RESTART: reads end with EINTR
-    signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGTERM})
+    signal.pthread_sigmask(signal.SIG_BLOCK, set(ENDING))
     _watching = True
     if _watcher is None:
         _watcher = threading.Thread(target=_watch, name="kresling-sigterm", daemon=True)
@@ -145,7 +182,7 @@ def _stop_watching() -> None:
     if not _watching:
         return
     _watching = False
-    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGTERM})
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, set(ENDING))
     if _previous_wake is not None:
         signal.signal(_WAKE, _previous_wake)
 
@@ -167,14 +204,14 @@ _hook = _StackImportHook()
 
 
 def checkpoint() -> None:
-    """Raise :class:`Terminated` if SIGTERM arrived and was not raised yet."""
+    """Raise :class:`Terminated` if SIGTERM or SIGHUP arrived and was not raised yet."""
     if _pending:
-        raise Terminated()
+        raise Terminated(_pending)
 
 
 @contextlib.contextmanager
 def deferred() -> Iterator[None]:
-    """Hold a SIGTERM that arrives inside the block until the block has finished."""
+    """Hold a SIGTERM (SIGHUP) that arrives inside the block until the block has finished."""
     global _deferring
     _deferring += 1
     try:
@@ -200,26 +237,33 @@ def install(
     exit_when: Callable[[], bool] = petsc_loaded,
     *,
     watcher: bool = False,
-):
-    """Install the handler (main thread only); returns the previous one, or None.
+) -> dict | None:
+    """Install the handler of SIGTERM and SIGHUP (main thread only; SIGHUP only if it is not
+    ignored); returns the previous handlers (for :func:`restore`), or None.
 
     ``exit_now`` (the executable's, never an in-process caller's): called instead of
     raising while ``exit_when()`` holds (default: once the FE stack is loaded or being
     imported, :func:`petsc_loaded`), after the :func:`on_terminate` clean-ups; it must not
-    return (``os._exit``).
+    return (``os._exit``); :func:`received` tells it which signal came.
 
     ``watcher`` (the executable's): from the first import of the FE stack on (at once if
-    it is imported already), SIGTERM is blocked in the main thread and taken by a watcher
-    thread, which hands it to the handler in the main thread (see the module docstring).
-    The handler then runs a few bytecodes later, not inside the call that sent the signal.
+    it is imported already), the signals are blocked in the main thread and taken by a
+    watcher thread, which hands them to the handler in the main thread (see the module
+    docstring).  The handler then runs a few bytecodes later, not inside the call that sent
+    the signal.
     """
-    global _pending, _exit_now, _exit_when, _watcher_wanted
+    global _pending, _exit_now, _exit_when, _watcher_wanted, _handled
     if threading.current_thread() is not threading.main_thread():
         return None
-    _pending = False
+    _pending = None
     _exit_now = exit_now
     _exit_when = exit_when
-    previous = signal.signal(signal.SIGTERM, _handler)
+    previous = {}
+    for signum in ENDING:
+        if signum == signal.SIGHUP and signal.getsignal(signum) == signal.SIG_IGN:
+            continue  # nohup: the user asked to keep running
+        previous[signum] = signal.signal(signum, _handler)
+    _handled = frozenset(previous)
     _watcher_wanted = watcher
     if _hook not in sys.meta_path:
         sys.meta_path.insert(0, _hook)
@@ -228,16 +272,18 @@ def install(
     return previous
 
 
-def restore(previous) -> None:
-    """Put back the handler that :func:`install` replaced."""
-    global _pending, _exit_now, _exit_when, _watcher_wanted
-    if previous is not None:
-        signal.signal(signal.SIGTERM, previous)
+def restore(previous: dict | None) -> None:
+    """Put back the handlers that :func:`install` replaced."""
+    global _pending, _exit_now, _exit_when, _watcher_wanted, _handled
+    for signum, handler in (previous or {}).items():
+        if handler is not None:
+            signal.signal(signum, handler)
+    _handled = frozenset()
     _watcher_wanted = False
     _stop_watching()
     with contextlib.suppress(ValueError):
         sys.meta_path.remove(_hook)
-    _pending = False
+    _pending = None
     _exit_now = None
     _exit_when = petsc_loaded
 

@@ -11,8 +11,6 @@ from __future__ import annotations
 
 import itertools
 import math
-import os
-import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 from typing import NamedTuple
@@ -93,7 +91,8 @@ def plot_arm_configurations(
     """Draw the arm in the x-z plane (tendon i side, +x) for all configurations (Fig. 7).
 
     One panel per configuration, one centre line per actuation level, markers A, B, ...
-    at the module ends.  The format follows the extension of ``path`` (png, pdf, svg).
+    at the module ends.  The format follows the extension of ``path`` (png, pdf, svg);
+    written atomically, with kresling's mark in the metadata (:mod:`meshes.files`).
     """
     import matplotlib
 
@@ -136,15 +135,13 @@ def plot_arm_configurations(
         fontsize=10,
     )
     fig.tight_layout()
+    from meshes.files import atomic_file, figure_metadata
+
     path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=path.suffix, dir=path.parent)
-    os.close(fd)
+    fmt = path.suffix.lstrip(".").lower() or None
     try:
-        fig.savefig(tmp, dpi=dpi, format=path.suffix.lstrip(".").lower() or None)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+        with atomic_file(path, mark=False) as tmp:
+            fig.savefig(tmp, dpi=dpi, format=fmt, metadata=figure_metadata(fmt or "png"))
     finally:
         plt.close(fig)
     return path

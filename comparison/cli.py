@@ -14,7 +14,7 @@ Exit statuses (documented in the README):
   line naming the file;
 * 3: a solver did not converge (:class:`bar_hinge.solvers.ConvergenceError`,
   :class:`shell_fe.SolverError`): one line with the step, the residual and what to try;
-* 130: interrupted (Ctrl-C); 143: terminated (SIGTERM);
+* 130: interrupted (Ctrl-C); 143: terminated (SIGTERM); 129: hung up (SIGHUP);
 * 141: standard output closed by the reader (``kresling ... --json | head``).
 
 Under ``mpiexec`` every rank runs ``main``; only rank 0 prints errors.
@@ -32,9 +32,11 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 import argparse
 import contextlib
 import importlib
+import signal
 import sys
 from collections.abc import Callable, Mapping, Sequence
 
+from . import _mpi_watch
 from ._signals import Terminated
 
 __all__ = ["COMMANDS", "EXIT_NOT_CONVERGED", "EXIT_USAGE", "Terminated", "UsageError", "main"]
@@ -45,6 +47,7 @@ EXIT_NOT_CONVERGED = 3
 EXIT_BROKEN_PIPE = 141
 EXIT_INTERRUPTED = 130
 EXIT_TERMINATED = 143
+EXIT_HUNG_UP = 129
 
 #: Subcommand modules under comparison.commands, in the order shown by --help.
 COMMANDS = ("design", "bend", "snap", "mesh", "pattern", "arm", "sweep", "select", "run", "report")
@@ -266,13 +269,15 @@ def main(
         _jit_locks.release()
         report_error("kresling: interrupted")
         return EXIT_INTERRUPTED
-    except Terminated:
+    except Terminated as exc:
         _jit_locks.release()
-        report_error("kresling: terminated")
-        return EXIT_TERMINATED
+        line, status = _ended_by(exc.signum)
+        report_error(line)
+        return status
     except OSError as exc:
-        if exc.filename is None:
-            raise
+        if exc.filename is None:  # e.g. a TimeoutError: no file to name, still one line
+            report_error(f"kresling: error: {type(exc).__name__}: {exc}")
+            return EXIT_OS_ERROR
         if exc.filename == STDOUT_NAME:
             _silence_stdout()  # the interpreter's final flush of the rest must not fail again
         report_error(f"kresling: error: {exc.strerror or exc}: {exc.filename}")
@@ -298,17 +303,29 @@ def _flush_and_exit(status: int) -> None:
     for stream in (sys.stdout, sys.stderr):
         with contextlib.suppress(OSError, ValueError):
             stream.flush()
+    _mpi_watch.finish()
     os._exit(status)
 
 
+def _ended_by(signum: int) -> tuple[str, int]:
+    """The error line and the exit status of a run ended by SIGTERM or SIGHUP."""
+    if signum == signal.SIGHUP:
+        return "kresling: hung up (SIGHUP)", EXIT_HUNG_UP
+    return "kresling: terminated", EXIT_TERMINATED
+
+
 def _terminate_now() -> None:
-    """SIGTERM once PETSc is loaded (executable only): the line, then ``os._exit(143)``.
+    """SIGTERM (SIGHUP) once PETSc is loaded (executable only): the line, then
+    ``os._exit(143)`` (129).
 
     Called by the handler of :mod:`comparison._signals` after the registered clean-ups
     (see there why nothing is unwound).
     """
-    report_error("kresling: terminated")
-    _flush_and_exit(EXIT_TERMINATED)
+    from . import _signals
+
+    line, status = _ended_by(_signals.received() or signal.SIGTERM)
+    report_error(line)
+    _flush_and_exit(status)
 
 
 def console() -> None:
@@ -325,11 +342,17 @@ def console() -> None:
     """
     global _AS_EXECUTABLE
     _AS_EXECUTABLE = True
-    status = main()
+    _mpi_watch.start(mpi_rank())  # says one line if an MPI run loses its rank 0
+    try:
+        status = main()
+    except BaseException:
+        _mpi_watch.finish()  # a traceback is this rank's own ending
+        raise
     from . import _signals
 
-    if status in (EXIT_INTERRUPTED, EXIT_TERMINATED) and _signals.petsc_loaded():
+    if status in (EXIT_INTERRUPTED, EXIT_TERMINATED, EXIT_HUNG_UP) and _signals.petsc_loaded():
         _flush_and_exit(status)
+    _mpi_watch.finish()
     sys.exit(status)
 
 

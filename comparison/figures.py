@@ -20,13 +20,19 @@ def _plt():
 
 
 def save(fig, path: Path) -> str:
-    """Save a figure as PNG to ``path`` and return it as a data URI for inline HTML."""
+    """Save a figure as PNG to ``path`` and return it as a data URI for inline HTML.
+
+    Written whole or not at all (:func:`meshes.files.write_bytes`); a failed write raises
+    an ``OSError`` naming ``path``.
+    """
+    from meshes.files import write_bytes
+
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
     data = buf.getvalue()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_bytes(data)
     _plt().close(fig)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    write_bytes(path, data)
     return "data:image/png;base64," + base64.b64encode(data).decode()
 
 

@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["FIGURE_NAMES", "rank_correlation", "sweep_figures"]
+__all__ = ["FIGURE_NAMES", "rank_correlation", "save_png", "sweep_figures"]
 
 #: File names written by :func:`sweep_figures`.
 FIGURE_NAMES = {
@@ -32,6 +32,17 @@ def rank_correlation(x: Sequence[float], y: Sequence[float]) -> float:
 
 def _ok(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
     return [r for r in rows if r["status"] == "ok"]
+
+
+def save_png(fig, path: Path, dpi: int = 150) -> Path:
+    """Write ``fig`` as PNG to ``path``: atomically, with kresling's mark in its metadata
+    (:mod:`meshes.files`); a failed write raises an ``OSError`` naming ``path`` and leaves
+    ``path`` as it was.  ``dpi`` in dots per inch."""
+    from meshes.files import atomic_file, figure_metadata
+
+    with atomic_file(path, mark=False) as tmp:
+        fig.savefig(tmp, dpi=dpi, format="png", metadata=figure_metadata("png"))
+    return path
 
 
 def _map_figure(
@@ -85,8 +96,7 @@ def _map_figure(
     if mesh is not None:
         fig.colorbar(mesh, ax=list(axes), label=label)
     fig.suptitle(title)
-    fig.savefig(path, dpi=150)
-    return path
+    return save_png(fig, path)
 
 
 def _facet_figure(rows, path: Path):
@@ -113,8 +123,7 @@ def _facet_figure(rows, path: Path):
     ax.set_ylabel(r"stiffness ratio $K_B^{(1)} / K_B^{(0)}$")
     ax.set_title(f"{len(rows)} designs, Spearman rank correlation {rho:.3f}", fontsize=9)
     ax.legend(fontsize=7)
-    fig.savefig(path, dpi=150)
-    return path
+    return save_png(fig, path)
 
 
 def sweep_figures(rows: Sequence[dict[str, Any]], out_dir: str | os.PathLike) -> list[Path]:
@@ -126,7 +135,9 @@ def sweep_figures(rows: Sequence[dict[str, Any]], out_dir: str | os.PathLike) ->
       the bistable designs;
     * facet angle ratio against stiffness ratio for every design (Fig. 5).
 
-    Only rows with status "ok" are drawn.
+    Only rows with status "ok" are drawn.  Each file is written whole or not at all and
+    carries kresling's mark (:func:`save_png`); existing files of these names are replaced
+    (``kresling sweep --plot`` refuses, before any work, those kresling did not write).
 
     Raises
     ------

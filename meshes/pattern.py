@@ -177,10 +177,16 @@ def pattern_svg(pattern: CreasePattern, stroke_mm: float = 0.2) -> str:
 
 
 def write_pattern_svg(design: KreslingDesign, path: str | Path, **kwargs) -> CreasePattern:
-    """Write the flat pattern of one cell to an ``.svg`` file; returns the pattern."""
+    """Write the flat pattern of one cell to an ``.svg`` file; returns the pattern.
+
+    Written atomically and marked (:func:`meshes.files.write_bytes`): a failed write leaves
+    ``path`` as it was and raises an ``OSError`` naming it.
+    """
+    from .files import write_bytes
+
     path = Path(path)
     if path.suffix.lower() != ".svg":
         raise ValueError(f"out must end in .svg, got {str(path)!r}")
     pattern = crease_pattern(design, **kwargs)
-    path.write_text(pattern_svg(pattern), encoding="utf-8")
+    write_bytes(path, pattern_svg(pattern).encode("utf-8"), mark=True)
     return pattern

@@ -1,8 +1,10 @@
 """One registry of mesh file writers, chosen by the extension of the path (as meshio does).
 
 Every writer takes a path and a ``meshio.Mesh`` and writes that one file; :func:`write`
-checks the extension, runs the writer on a temporary file in the target directory and renames
-it into place, so that a failed write never leaves a partial file.  Registered extensions:
+checks the extension, runs the writer on a temporary file in the target directory, puts the
+mark of :mod:`meshes.files` into it (the text that lets a rerun replace the file) and renames
+it into place, so that a failed write never leaves a partial file; an ``OSError`` names the
+target file.  Registered extensions:
 
 * ``.vtu``: VTK XML unstructured grid, written by meshio;
 * ``.vtk``: legacy binary VTK, file version 4.2, written by VTK itself through pyvista
@@ -23,9 +25,10 @@ written as given: the writers know no units.
 
 from __future__ import annotations
 
+import contextlib
+import errno
 import os
 import re
-import tempfile
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from pathlib import Path
@@ -34,12 +37,15 @@ from typing import Any
 
 import numpy as np
 
+from .files import atomic_file, has_mark
+
 __all__ = [
     "WRITERS",
     "Writer",
     "check_time_series_path",
     "register_writer",
     "registered_writer",
+    "series_step_files",
     "unregister_writer",
     "write",
     "write_time_series",
@@ -75,8 +81,29 @@ def _write_legacy_vtk(path: Path, mesh: Any) -> None:
     writer.SetInputData(grid)
     writer.SetFileTypeToBinary()
     writer.SetFileVersion(42)
-    if not writer.Write():
-        raise OSError(f"could not write {path}")
+    _vtk_write(writer, path)
+
+
+def _vtk_write(writer: Any, path: Path) -> None:
+    """``writer.Write()`` without VTK's error window; a failure as ``OSError`` naming ``path``.
+
+    VTK keeps no errno: a stream that failed while writing (``OutOfDiskSpaceError``, also
+    for a file-size limit) is reported as ``ENOSPC``, any other failure as ``EIO``.
+    """
+    from vtkmodules.vtkCommonCore import vtkObject
+    from vtkmodules.vtkCommonMisc import vtkErrorCode
+
+    shown = vtkObject.GetGlobalWarningDisplay()
+    vtkObject.GlobalWarningDisplayOff()
+    try:
+        ok = writer.Write()
+    finally:
+        vtkObject.SetGlobalWarningDisplay(shown)
+    if not ok:
+        code = (
+            errno.ENOSPC if writer.GetErrorCode() == vtkErrorCode.OutOfDiskSpaceError else errno.EIO
+        )
+        raise OSError(code, os.strerror(code), str(path))
 
 
 def _write_xdmf(path: Path, mesh: Any) -> None:
@@ -178,29 +205,16 @@ def registered_writer(ext: str, func: Writer) -> Iterator[None]:
             _WRITERS[key] = previous
 
 
-def _umask() -> int:
-    """The process umask, read without changing it where /proc tells it (Linux >= 4.7)."""
-    try:
-        with open("/proc/self/status", encoding="ascii") as fh:
-            for line in fh:
-                if line.startswith("Umask:"):
-                    return int(line.split()[1], 8)
-    except (OSError, ValueError):
-        pass
-    mask = os.umask(0o022)
-    os.umask(mask)
-    return mask
-
-
 def write(
     path: str | Path, mesh: Any, *, allowed: tuple[str, ...] | None = None, option: str = "path"
 ) -> Path:
     """Write ``mesh`` (a ``meshio.Mesh``) to ``path`` with the writer of its extension.
 
     The writer writes a temporary file in the directory of ``path`` (same suffix), which is
-    flushed to disk, given the permissions of an ordinary new file (``0o666 & ~umask``) and
-    renamed to ``path``; on any exception the temporary file is removed and ``path`` is left
-    as it was.  The directory must exist.
+    marked (:func:`meshes.files.add_mark`), flushed to disk, given the permissions of an
+    ordinary new file (``0o666 & ~umask``) and renamed to ``path``; on any exception the
+    temporary file is removed and ``path`` is left as it was (an ``OSError`` names
+    ``path``).  The directory must exist.
 
     Parameters
     ----------
@@ -238,24 +252,10 @@ def write(
 
 
 def _atomic(path: Path, writer: Callable[[Path, Any], None], data: Any) -> None:
-    """``writer(tmp, data)`` on a temporary file next to ``path``, then renamed to ``path``."""
-    fd, name = tempfile.mkstemp(
-        prefix=f".{path.name}.", suffix=path.suffix, dir=path.parent if str(path.parent) else "."
-    )
-    os.close(fd)
-    tmp = Path(name)
-    try:
+    """``writer(tmp, data)`` on a temporary file next to ``path``, marked and renamed to
+    ``path`` (:func:`meshes.files.atomic_file`)."""
+    with atomic_file(path) as tmp:
         writer(tmp, data)
-        fd = os.open(tmp, os.O_RDONLY)
-        try:
-            os.fsync(fd)
-        finally:
-            os.close(fd)
-        os.chmod(tmp, 0o666 & ~_umask())
-        os.replace(tmp, path)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
 
 
 def check_time_series_path(path: str | Path, option: str = "path") -> Path:
@@ -286,10 +286,13 @@ def write_time_series(
 
     Step ``i`` goes to ``<stem>_steps/<stem>_<i>.vtu`` (``i`` with at least 3 digits) next to
     ``path``, each file through :func:`write` (atomically); the directory is created if needed
-    and older ``<stem>_<digits>.vtu`` files in it that are not part of this series are removed
-    once the collection is written.  The ``.pvd``, a ``VTKFile`` of type ``Collection`` with one
+    and older ``<stem>_<digits>.vtu`` files in it that are not part of this series and carry
+    the mark of :mod:`meshes.files` (written by kresling) are removed once the collection is
+    written.  The ``.pvd``, a ``VTKFile`` of type ``Collection`` with one
     ``DataSet`` (``timestep``, ``part="0"``, ``file`` relative to the ``.pvd``) per step, is
-    written last and atomically, so that it never lists a missing step.
+    written last and atomically, so that it never lists a missing step.  A failed write (a
+    full disk) removes the step files this call created and raises an ``OSError`` naming
+    the file.
 
     Parameters
     ----------
@@ -325,12 +328,10 @@ def write_time_series(
         )
     if not np.isfinite(t).all() or (np.diff(t) <= 0).any():
         raise ValueError(f"{option}: the times must be finite and increasing, got {t.tolist()}")
-    steps = path.with_name(f"{path.stem}_steps")
-    steps.mkdir(exist_ok=True)
     width = max(3, len(str(len(meshes) - 1)))
     names = [f"{path.stem}_{i:0{width}d}.vtu" for i in range(len(meshes))]
-    for name, mesh in zip(names, meshes, strict=True):
-        write(steps / name, mesh, allowed=(".vtu",), option=option)
+    steps = path.with_name(f"{path.stem}_steps")
+    _write_steps(steps, names, meshes, option)
     root = ET.Element(
         "VTKFile", {"type": "Collection", "version": "0.1", "byte_order": "LittleEndian"}
     )
@@ -344,8 +345,45 @@ def write_time_series(
     ET.indent(root)
     text = ET.tostring(root, encoding="unicode", xml_declaration=True) + "\n"
     _atomic(path, lambda tmp, data: tmp.write_text(data, encoding="utf-8"), text)
-    stale = re.compile(rf"{re.escape(path.stem)}_\d+\.vtu")
-    for old in steps.iterdir():
-        if old.name not in names and stale.fullmatch(old.name) and old.is_file():
+    for old in series_step_files(path):
+        if old.name not in names and has_mark(old):
             old.unlink()
     return path
+
+
+def _write_steps(steps: Path, names: list[str], meshes: list[Any], option: str) -> None:
+    """Write ``meshes`` as ``steps/<name>`` (:func:`write`); on an error, the files that did
+    not exist before (and ``steps``, if this call made it and it is empty) are removed."""
+    made_dir = not steps.exists()
+    steps.mkdir(exist_ok=True)
+    new: list[Path] = []
+    try:
+        for name, mesh in zip(names, meshes, strict=True):
+            target = steps / name
+            fresh = not os.path.lexists(target)
+            write(target, mesh, allowed=(".vtu",), option=option)
+            if fresh:
+                new.append(target)
+    except BaseException:
+        for target in new:
+            target.unlink(missing_ok=True)
+        if made_dir:
+            with contextlib.suppress(OSError):
+                steps.rmdir()
+        raise
+
+
+def series_step_files(path: str | Path) -> list[Path]:
+    """The existing step files of the time series ``path`` (``<stem>_steps/<stem>_<i>.vtu``).
+
+    Those :func:`write_time_series` may replace or, if they carry the mark of
+    :mod:`meshes.files`, remove; files of other names in ``<stem>_steps/`` are never touched.
+    """
+    path = Path(path)
+    steps = path.with_name(f"{path.stem}_steps")
+    step = re.compile(rf"{re.escape(path.stem)}_\d+\.vtu")
+    try:
+        entries = sorted(steps.iterdir()) if steps.is_dir() and not steps.is_symlink() else []
+    except OSError:
+        return []
+    return [p for p in entries if step.fullmatch(p.name) and (p.is_file() or p.is_symlink())]

@@ -187,6 +187,12 @@ def kresling_bend_fe(
         cell data) to this ``.vtu`` file (rank 0).
     return_displacement : bool
         Put the vertex displacements in the result (rank 0).
+
+    Raises
+    ------
+    meshes.files.OutputNotWritten
+        On rank 0, if ``vtk_path`` could not be written (an ``OSError`` naming the file);
+        its ``result`` holds the computed result.
     """
     from mpi4py import MPI
 
@@ -236,12 +242,16 @@ def kresling_bend_fe(
     frac_terms = {term: fractions(term) for term in sol.cell_term_energy}
     n_tri = comm.allreduce(sm.mesh.topology.index_map(2).size_local)
     vertex_u = None
+    not_written = None
     if vtk_path is not None or return_displacement:
         vertex_u = vertex_values(sol.u, scene.n_vertices)
         cell_e = cell_values(sm, sol.cell_energy, scene.n_input_triangles)
         if comm.rank == 0 and vtk_path is not None:
-            _write_deformed(km, vertex_u, cell_e, vtk_path)
-    return FEBendResult(
+            try:
+                _write_deformed(km, vertex_u, cell_e, vtk_path)
+            except OSError as exc:
+                not_written = exc
+    result = FEBendResult(
         state=state,
         K_B=k * L**2,
         lateral_stiffness=k,
@@ -262,6 +272,11 @@ def kresling_bend_fe(
         n_ranks=comm.size,
         sections="bar" if sections == "bar" else "specimen",
     )
+    if not_written is not None:
+        from meshes.files import OutputNotWritten
+
+        raise OutputNotWritten(not_written, result) from not_written
+    return result
 
 
 def vertex_values(u, n_vertices: int) -> np.ndarray | None:

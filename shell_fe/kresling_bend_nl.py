@@ -129,6 +129,9 @@ def kresling_bend_fe_nonlinear(
         If ``y_max`` is not positive or ``vtk_path`` is not a ``.pvd``.
     shell_fe.SolverError
         If the path cannot be followed or a converged state is unstable.
+    meshes.files.OutputNotWritten
+        On rank 0, if ``vtk_path`` could not be written (an ``OSError`` naming the file);
+        its ``result`` holds the computed result.
     """
     from dataclasses import replace
 
@@ -184,13 +187,17 @@ def kresling_bend_fe_nonlinear(
         path = problem.solve_path(newton, on_step=None if vtk_path is None else keep_shape)
     finally:
         problem.destroy()
+    not_written = None
     if frames:
-        _write_shapes(scene.kresling_mesh, frames, vtk_path)
+        try:
+            _write_shapes(scene.kresling_mesh, frames, vtk_path)
+        except OSError as exc:
+            not_written = exc
     y = path.load_factor * y_max
     force = -path.reactions[:, -1] + 0.0  # + 0.0: no -0.0 at y = 0
     moment = force * L
     angle = np.arctan(y / L)
-    return FENonlinearBendResult(
+    result = FENonlinearBendResult(
         state=int(state),
         K_B=moment_angle_slope(angle, moment),
         K_B_tangent=float(F_lin / y_max * L * L),
@@ -215,6 +222,11 @@ def kresling_bend_fe_nonlinear(
             **path.timings,
         },
     )
+    if not_written is not None:
+        from meshes.files import OutputNotWritten
+
+        raise OutputNotWritten(not_written, result) from not_written
+    return result
 
 
 def _write_shapes(km, frames, path) -> None:

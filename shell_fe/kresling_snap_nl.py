@@ -731,6 +731,10 @@ def kresling_snap_fe(
         On a bad argument (named with its valid range).
     shell_fe.SolverError
         If a step cannot be followed (step, load factor, iteration, residual).
+    OSError
+        Naming the file, if ``checkpoint`` cannot be written (the previous checkpoint is
+        kept); :class:`meshes.files.OutputNotWritten` on rank 0 if ``vtk_path`` cannot be
+        written (its ``result`` holds the computed path).
     """
     from dataclasses import replace
 
@@ -1192,12 +1196,16 @@ def kresling_snap_fe(
             track_mode = track.get("mode")
     finally:
         problem.destroy()
+    not_written = None
     if frames:
         from .kresling_bend_nl import _write_shapes
 
-        _write_shapes(km, frames, vtk_path)
+        try:
+            _write_shapes(km, frames, vtk_path)
+        except OSError as exc:
+            not_written = exc
     F_snap, u_snap, F_min, bistable, u0 = snap_summary(u, force)
-    return FESnapResult(
+    result = FESnapResult(
         complete=bool(u[-1] >= u_max * (1 - 1e-9)),
         ending=ending,
         u=u,
@@ -1228,6 +1236,11 @@ def kresling_snap_fe(
         switches=tuple(switches),
         options=options,
     )
+    if not_written is not None:
+        from meshes.files import OutputNotWritten
+
+        raise OutputNotWritten(not_written, result) from not_written
+    return result
 
 
 def snap_summary(u: np.ndarray, force: np.ndarray) -> tuple:

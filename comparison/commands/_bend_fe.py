@@ -6,14 +6,17 @@ Default: the geometrically nonlinear path to ``--y-max`` in ``--steps`` steps
 
 Called from :mod:`comparison.commands.bend` as ``run_shell_fe(args)``.  Under
 ``mpiexec -n 2 kresling bend --model shell-fe ...`` every rank solves its part
-and only rank 0 prints.
+and only rank 0 prints.  A ``--vtk`` that cannot be written (a full disk) ends the run
+with exit status 1 after the result is printed (``"vtk": null`` in the JSON).
 """
 
 from __future__ import annotations
 
 import argparse
+from collections.abc import Callable
+from typing import Any
 
-__all__ = ["run_shell_fe"]
+__all__ = ["computed", "run_shell_fe"]
 
 #: Default mesh size of the shell-FE bend [mm]: the finest level of
 #: ``shell_fe.kresling_bend.MESH_LEVELS["full"]`` (h = 4 mm, strip_along = h / 2, one
@@ -55,17 +58,34 @@ def run_shell_fe(args: argparse.Namespace) -> int:
         sections=_sections(args),
     )
     solve = _linear if linear else _nonlinear
-    payload, lines = solve(args, design, mesh)
+    payload, lines, not_written = solve(args, design, mesh)
     if MPI.COMM_WORLD.rank != 0:
         return 0
-    payload["vtk"] = mesh["vtk_path"]
+    payload["vtk"] = None if not_written is not None else mesh["vtk_path"]
     payload["sections"] = "bar" if mesh["sections"] == "bar" else "specimen"
     lines[0] += f", {payload['sections']} sections"
     if args.json:
         print_json(payload)
     else:
         print("\n".join(lines))
+    if not_written is not None:  # the result is printed; the file is the error (exit 1)
+        raise not_written
     return 0
+
+
+def computed(solve: Callable[[], Any]) -> tuple[Any, OSError | None]:
+    """The result of ``solve()`` and the error of its output file (None: written or none).
+
+    A solve whose output file could not be written (:class:`meshes.files.OutputNotWritten`)
+    still gives its result, so that it is printed before the one error line.
+    """
+    from meshes.files import OutputNotWritten
+
+    try:
+        return solve(), None
+    except OutputNotWritten as exc:
+        error = OSError(exc.errno, exc.strerror, exc.filename)
+        return exc.result, error
 
 
 def _sections(args: argparse.Namespace):
@@ -84,13 +104,13 @@ def _sections(args: argparse.Namespace):
     return SpecimenSections(crease_stiffness=args.kf)
 
 
-def _linear(args, design, mesh: dict) -> tuple[dict, list[str]]:
-    """The linear bend: its payload and its plain-text lines."""
+def _linear(args, design, mesh: dict) -> tuple[dict, list[str], OSError | None]:
+    """The linear bend: its payload, its plain-text lines and the error of ``--vtk``."""
     from shell_fe.kresling_bend import kresling_bend_fe
 
     from ..payloads import fe_bend_payload
 
-    r = kresling_bend_fe(design, args.state, **mesh)
+    r, not_written = computed(lambda: kresling_bend_fe(design, args.state, **mesh))
     payload = fe_bend_payload(r)
     lines = [
         f"shell-FE three-point bend (linear), N={design.N}, lam={design.lam}, L0={args.L0} mm, "
@@ -98,13 +118,14 @@ def _linear(args, design, mesh: dict) -> tuple[dict, list[str]]:
         f"  K_B = {r.K_B:.4g} N m/rad  (h = {payload['h_mm']:g} mm, w = "
         f"{payload['strip_width_mm']:g} mm, {r.n_dofs} DOFs, {r.runtime:.1f} s)",
     ]
-    if mesh["vtk_path"] is not None:
+    if mesh["vtk_path"] is not None and not_written is None:
         lines.append(f"  deformed shape (y = 1 mm): {mesh['vtk_path']}")
-    return payload, lines
+    return payload, lines, not_written
 
 
-def _nonlinear(args, design, mesh: dict) -> tuple[dict, list[str]]:
-    """The nonlinear path to ``--y-max``: its payload and its plain-text lines."""
+def _nonlinear(args, design, mesh: dict) -> tuple[dict, list[str], OSError | None]:
+    """The nonlinear path to ``--y-max``: its payload, its plain-text lines and the error
+    of ``--vtk``."""
     from mpi4py import MPI
 
     from shell_fe.kresling_bend import DEFAULT_VERTEX_SIZE
@@ -114,7 +135,11 @@ def _nonlinear(args, design, mesh: dict) -> tuple[dict, list[str]]:
     from ._common import positive_mm
 
     y_max = positive_mm("--y-max", args.y_max)
-    r = kresling_bend_fe_nonlinear(design, args.state, y_max=y_max, n_steps=args.steps, **mesh)
+    r, not_written = computed(
+        lambda: kresling_bend_fe_nonlinear(
+            design, args.state, y_max=y_max, n_steps=args.steps, **mesh
+        )
+    )
     payload = fe_nonlinear_bend_payload(
         r,
         mpi_ranks=MPI.COMM_WORLD.size,
@@ -130,6 +155,6 @@ def _nonlinear(args, design, mesh: dict) -> tuple[dict, list[str]]:
         f"  h = {payload['h_mm']:g} mm, w = {payload['strip_width_mm']:g} mm, {r.n_dofs} DOFs, "
         f"{r.newton_iterations} Newton iterations, {r.runtime:.1f} s",
     ]
-    if mesh["vtk_path"] is not None:
+    if mesh["vtk_path"] is not None and not_written is None:
         lines.append(f"  deformed shapes along the path: {mesh['vtk_path']}")
-    return payload, lines
+    return payload, lines, not_written

@@ -29,6 +29,27 @@ def add_design_args(p: argparse.ArgumentParser, R_default: float = 30.0) -> None
     )
 
 
+def add_force_arg(p: argparse.ArgumentParser, what: str = "an existing output file") -> None:
+    """``--force``: replace ``what`` even without kresling's mark (docs/report_reliability.md)."""
+    p.add_argument(
+        "--force",
+        action="store_true",
+        help=f"replace {what} that kresling did not write (without it only a file that "
+        "carries kresling's mark is replaced)",
+    )
+
+
+def check_time_series_output(path: str, option: str, force: bool = False) -> None:
+    """A ``.pvd`` time series (``bend``/``snap --vtk``): ``<stem>_steps`` no file, and none
+    of its step files a file kresling did not write (unless ``force``); one-line
+    ``ValueError`` naming ``option``."""
+    from comparison._io import check_replaceable_files
+    from meshes.writers import check_time_series_path, series_step_files
+
+    check_time_series_path(path, option)
+    check_replaceable_files(series_step_files(path), option, force)
+
+
 def design_from_args(args: argparse.Namespace):
     from bar_hinge.design import KreslingDesign
 

@@ -18,7 +18,7 @@ from typing import Any
 
 from comparison.cli import EXIT_NOT_CONVERGED, report_error
 
-from ._common import check_count, check_design_mm, print_json
+from ._common import add_force_arg, check_count, check_design_mm, print_json
 
 NAME = "arm"
 HELP = "forward/inverse kinematics of the tendon-driven Kresling arm (lengths in mm)"
@@ -78,6 +78,7 @@ def add_args(p: argparse.ArgumentParser) -> None:
         help="write the Fig. 7 shapes (centre lines and markers, mm) as legacy VTK "
         "(.vtk) or VTK XML (.vtu); needs meshio and pyvista; at most 10 modules",
     )
+    add_force_arg(p, "an existing --plot or --vtk file")
 
 
 #: Valid ranges of the arm options (docs/arm.md, "Output"); --dl has the range of the
@@ -131,7 +132,7 @@ def _check_outputs(
             continue
         from comparison._io import check_output_file  # lazy: kresling --help stays light
 
-        check_output_file(path, option)
+        check_output_file(path, option, force=getattr(args, "force", False))
         if Path(path).suffix.lower() not in suffixes:
             kinds = " or ".join(suffixes)
             raise ValueError(f"{option} must name a {kinds} file, got {path!r}")

@@ -8,10 +8,12 @@ import sys
 from ..payloads import bend_payload, prestress_payload
 from ._common import (
     add_design_args,
+    add_force_arg,
     add_rest_fold_arg,
     add_stiffness_args,
     check_count,
     check_rest_fold,
+    check_time_series_output,
     design_from_args,
     positive_mm,
     print_json,
@@ -99,6 +101,7 @@ def add_args(p: argparse.ArgumentParser) -> None:
         "(PATH.pvd, one .vtu per step in PATH_steps/, time = push in mm); with --linear "
         "the deformed shape at y = 1 mm (PATH.vtu)",
     )
+    add_force_arg(p, "an existing --vtk file (or step file)")
     add_stiffness_args(p)
     add_rest_fold_arg(p)
     p.add_argument("--json", action="store_true", help="print JSON")
@@ -121,11 +124,10 @@ def check_vtk(args: argparse.Namespace) -> None:
             raise ValueError(f"--vtk with --linear must end in .vtu, got {vtk!r}")
     elif ext != ".pvd":
         raise ValueError(f"--vtk must end in .pvd (a time series; .vtu with --linear), got {vtk!r}")
-    check_output_file(vtk, "--vtk")
+    force = getattr(args, "force", False)
+    check_output_file(vtk, "--vtk", force=force)
     if ext == ".pvd":
-        from meshes.writers import check_time_series_path
-
-        check_time_series_path(vtk, "--vtk")
+        check_time_series_output(vtk, "--vtk", force)
 
 
 def run(args: argparse.Namespace) -> int:

@@ -8,6 +8,7 @@ import math
 from ._common import (
     LIMITS,
     add_design_args,
+    add_force_arg,
     check_count,
     design_from_args,
     positive_mm,
@@ -56,6 +57,7 @@ def add_args(p: argparse.ArgumentParser) -> None:
         help="mountain crease as an open cut (slit) or a conforming strip",
     )
     p.add_argument("--out", type=str, default=None, help="output file: .vtu, .vtk, .xdmf or .msh")
+    add_force_arg(p)
     p.add_argument("--json", action="store_true", help="print JSON")
 
 
@@ -89,7 +91,7 @@ def run(args: argparse.Namespace) -> int:
         check_extension(args.out, MESH_EXTENSIONS, "--out")
         from comparison._io import check_output_file  # lazy: kresling --help stays light
 
-        check_output_file(args.out, "--out")
+        check_output_file(args.out, "--out", force=getattr(args, "force", False))
     positive_mm("--h", args.h)
     positive_mm("--strip-width", args.strip_width)
     if not 1 <= args.min_across <= MAX_ELEMENTS_ACROSS:

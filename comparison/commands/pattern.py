@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import math
 
-from ._common import add_design_args, design_from_args, print_json
+from ._common import add_design_args, add_force_arg, design_from_args, print_json
 
 #: Largest margin around the drawing [mm] (a cutting plotter's sheet is well below 1 m).
 MAX_MARGIN_MM = 1000.0
@@ -17,6 +17,7 @@ HELP = "flat crease pattern of one Kresling cell for a cutting plotter (SVG, mm)
 def add_args(p: argparse.ArgumentParser) -> None:
     add_design_args(p)
     p.add_argument("--out", type=str, required=True, help="output file (.svg)")
+    add_force_arg(p)
     p.add_argument("--margin", type=float, default=5.0, help="margin around the drawing [mm]")
     p.add_argument(
         "--polygon-pieces",
@@ -41,7 +42,7 @@ def run(args: argparse.Namespace) -> int:
         raise ValueError(f"--out must end in .svg, got {args.out!r}")
     from comparison._io import check_output_file  # lazy: kresling --help stays light
 
-    check_output_file(args.out, "--out")
+    check_output_file(args.out, "--out", force=getattr(args, "force", False))
     if not (math.isfinite(args.margin) and 0 <= args.margin <= MAX_MARGIN_MM):
         raise ValueError(f"--margin must be in [0, {MAX_MARGIN_MM:g}] mm, got {args.margin}")
     if args.chirality not in (1, -1):

@@ -3,7 +3,13 @@
 ``--out DIR`` is checked before any work starts: a new path, an empty directory or a
 directory an earlier ``kresling report`` wrote (stamp file ``.kresling-report``); any
 other path is refused with one line and exit status 2 (see
-:func:`comparison._io.atomic_directory`).
+:func:`comparison._io.atomic_directory`), and so is a ``DIR`` that another report is
+writing (the lock ``.DIR.lock`` beside it, :func:`comparison._flock.output_lock`).
+
+An item that fails (a section, or one of the Table's nonlinear FE bends) does not end the
+report: the report is written with the failed items listed at the top of the page and in
+``results.json["meta"]["failed"]``, one ``kresling: warning:`` line per failed item, and
+exit status 0 (as ``kresling sweep`` writes a failed design as a row with its reason).
 """
 
 from __future__ import annotations
@@ -72,9 +78,17 @@ def run(args: argparse.Namespace) -> int:
         cache_dir=None if args.no_cache else True,
     )
     meta = doc["meta"]
+    for f in meta["failed"]:
+        print(
+            f"kresling: warning: report section {f['section']!r}: {f['item']} failed: "
+            f"{f['reason']}",
+            file=sys.stderr,
+        )
+    failed = f", {len(meta['failed'])} failed items" if meta["failed"] else ""
     print(
         f"wrote {Path(args.out) / 'index.html'} in {meta['runtime_s']:.1f} s "
-        f"(shell FE {'on' if meta['shell_fe'] else 'off'}, cache hits {meta['cache_hits']})",
+        f"(shell FE {'on' if meta['shell_fe'] else 'off'}, cache hits {meta['cache_hits']}"
+        f"{failed})",
         file=sys.stderr,
     )
     return 0

@@ -3,8 +3,10 @@
 ``DIR`` follows the rules of :func:`comparison._io.atomic_directory`: it is written at
 once, and only replaces a directory that ``kresling run`` wrote itself (stamp file
 ``.kresling-run``) or an empty one.  The scene file and ``DIR`` are checked before any
-case runs.  ``--json`` prints strict JSON (non-finite numbers as ``null`` with a
-``<key>_note``).  A solver that does not converge ends with exit status 3.
+case runs; a ``DIR`` that another run is writing is refused at once (the lock
+``.DIR.lock`` beside it, :func:`comparison._flock.output_lock`).  ``--json`` prints
+strict JSON (non-finite numbers as ``null`` with a ``<key>_note``).  A solver that does
+not converge ends with exit status 3.
 """
 
 from __future__ import annotations
@@ -61,6 +63,7 @@ def run(
     """
     import dataclasses
 
+    from .._flock import output_lock
     from .._io import RUN_STAMP, check_output_dir, check_replaceable_dir, no_petsc_signal_handlers
     from ..payloads import dumps_strict
     from ..scene import load_scene, public, run_scene
@@ -92,7 +95,8 @@ def run(
         print(msg, file=sys.stderr, flush=True)
 
     options = {} if runners is None else {"runners": runners}
-    result = run_scene(scene, args.out, progress=None if args.json else progress, **options)
+    with output_lock(args.out, "--out"):
+        result = run_scene(scene, args.out, progress=None if args.json else progress, **options)
     if args.json:
         sys.stdout.write(dumps_strict(public(result), indent=2) + "\n")
         return 0

@@ -1,10 +1,21 @@
-"""``kresling select``: the design with the largest stiffness ratio under constraints."""
+"""``kresling select``: the design with the largest stiffness ratio under constraints.
+
+``--csv FILE`` reads a consistent snapshot of a sweep file, also while a sweep writes it
+(:func:`comparison.studies.sweep.storage.read_snapshot`): the selection is over the
+complete rows present, with one ``kresling: warning:`` line saying that the sweep is still
+running (``K of M designs so far``) or that the file holds fewer designs than its sweep
+was to write (an interrupted sweep), and ``"complete": false`` in the JSON.  Rows that
+cannot be trusted (NaN, unknown status, a derived column contradicting its inputs, ...)
+are skipped with one warning line naming the file, the line of the first one and their
+count.
+"""
 
 from __future__ import annotations
 
 import argparse
 import math
 import os
+import sys
 from pathlib import Path
 
 from ._common import print_json
@@ -110,19 +121,48 @@ def check_input_file(path: str, option: str) -> Path:
     return p
 
 
+def _warn(message: str) -> None:
+    print(f"kresling: warning: {message}", file=sys.stderr)
+
+
+def read_csv(text: str):
+    """The :class:`~comparison.studies.sweep.storage.SweepSnapshot` of ``--csv text``
+    (checked first: :func:`check_input_file`)."""
+    from comparison.studies.sweep.storage import read_snapshot
+
+    path = check_input_file(text, "--csv")
+    try:
+        return read_snapshot(path)
+    except OSError as exc:
+        raise ValueError(f"--csv: cannot read {text!r} ({exc.strerror})") from None
+
+
+def incomplete_note(text: str, snapshot) -> str | None:
+    """Why the rows of ``snapshot`` (of the file ``text``) are not the whole sweep, or
+    None: a sweep still running, or fewer designs than the header records."""
+    have, expected = len(snapshot.rows), snapshot.expected
+    if snapshot.running:
+        so_far = f"{have} of {expected}" if expected is not None else f"{have}"
+        return f"{text} is being written by a running sweep ({so_far} designs so far)"
+    if expected is not None and have < expected:
+        return (
+            f"{text} holds {have} of the {expected} designs of its sweep (an interrupted "
+            "sweep: run it again to finish)"
+        )
+    return None
+
+
 def run(args: argparse.Namespace) -> int:
     from comparison.studies.select import explain, select_design, selection_payload
-    from comparison.studies.sweep import read_sweep
 
     constraints = constraints_from_args(args)
+    note = None
     if args.csv is not None:
         if args.out is not None:
             raise ValueError("--out keeps a sweep that select runs; with --csv there is none")
-        path = check_input_file(args.csv, "--csv")
-        try:
-            _, rows = read_sweep(path)
-        except OSError as exc:
-            raise ValueError(f"--csv: cannot read {args.csv!r} ({exc.strerror})") from None
+        snapshot = read_csv(args.csv)
+        rows, expected = snapshot.rows, snapshot.expected
+        note = incomplete_note(args.csv, snapshot)
     else:
         from comparison.studies.sweep import WorkerDied
 
@@ -134,10 +174,28 @@ def run(args: argparse.Namespace) -> int:
             return report_run_failure(exc)
         if result is None:  # MPI worker rank
             return 0
-        rows = result.rows
-    selection = select_design(rows, constraints)
+        rows, expected = result.rows, len(result.rows)
+    try:
+        selection = select_design(rows, constraints)
+    except ValueError as exc:
+        if note is None:
+            raise
+        raise ValueError(f"{exc} ({note})") from None
+    if note is not None:
+        _warn(f"{note}; the selection is over those")
+    if selection.first_untrusted is not None and args.csv is not None:
+        index, problem = selection.first_untrusted
+        _warn(
+            f"{args.csv}: skipped {selection.untrusted} untrusted "
+            f"row{'s' if selection.untrusted > 1 else ''} (first: line "
+            f"{snapshot.line_numbers[index]}: {problem})"
+        )
     if args.json:
-        print_json(selection_payload(selection))
+        payload = selection_payload(selection)
+        payload.update(complete=note is None, designs_expected=expected)
+        if expected is None:
+            payload["designs_expected_null_reason"] = "the sweep file does not record it"
+        print_json(payload)
     else:
         print(explain(selection))
     return 0

@@ -20,6 +20,7 @@ import sys
 from ..payloads import snap_payload
 from ._common import (
     add_design_args,
+    add_force_arg,
     add_rest_fold_arg,
     add_stiffness_args,
     check_count,
@@ -88,12 +89,13 @@ def add_args(p: argparse.ArgumentParser) -> None:
         default=None,
         help="shell-fe: write the shapes along the path as a ParaView time series (.pvd)",
     )
+    add_force_arg(p, "an existing --vtk file (or step file)")
     p.add_argument(
         "--checkpoint",
         default=None,
         help="shell-fe: write the path state to this .npz after every converged "
         "state and, if it exists and was written for the same mesh, design and "
-        "options, resume from it",
+        "options, resume from it (a file that is damaged or holds NaN is refused)",
     )
     p.add_argument("--json", action="store_true", help="print JSON")
 
@@ -162,18 +164,22 @@ def _run_fe(args: argparse.Namespace) -> int:
     stiffness = stiffness_from_args(args)
     if args.vtk is not None:
         from comparison._io import check_output_file
-        from meshes.writers import check_time_series_path
+
+        from ._common import check_time_series_output
 
         if Path(args.vtk).suffix.lower() != ".pvd":
             raise ValueError(f"--vtk must end in .pvd (a time series), got {args.vtk!r}")
-        check_output_file(args.vtk, "--vtk")
-        check_time_series_path(args.vtk, "--vtk")
+        check_output_file(args.vtk, "--vtk", force=getattr(args, "force", False))
+        check_time_series_output(args.vtk, "--vtk", getattr(args, "force", False))
     if args.checkpoint is not None:
         from comparison._io import check_output_file
 
         if Path(args.checkpoint).suffix.lower() != ".npz":
             raise ValueError(f"--checkpoint must end in .npz, got {args.checkpoint!r}")
-        check_output_file(args.checkpoint, "--checkpoint")
+        check_output_file(args.checkpoint, "--checkpoint", resumable=True)
+        from shell_fe.snap_checkpoint import check_file
+
+        check_file(args.checkpoint)  # a file that cannot be resumed from: exit 2, no work
     from shell_fe.availability import require_fe
 
     require_fe()
@@ -184,24 +190,35 @@ def _run_fe(args: argparse.Namespace) -> int:
 
     from ..cli import EXIT_NOT_CONVERGED
     from ..payloads import fe_snap_payload
+    from ._bend_fe import computed
 
-    r = kresling_snap_fe(
-        design,
-        stroke_factor=factor,
-        n_steps=args.steps,
-        strip_width=w,
-        stiffness=stiffness,
-        vertex_size=DEFAULT_VERTEX_SIZE,
-        **(FINE_MESH if args.fine else {"h": h, "strip_along": 0.5 * h}),
-        vtk_path=args.vtk,
-        checkpoint=args.checkpoint,
-        allow_partial=True,
+    r, not_written = computed(
+        lambda: kresling_snap_fe(
+            design,
+            stroke_factor=factor,
+            n_steps=args.steps,
+            strip_width=w,
+            stiffness=stiffness,
+            vertex_size=DEFAULT_VERTEX_SIZE,
+            **(FINE_MESH if args.fine else {"h": h, "strip_along": 0.5 * h}),
+            vtk_path=args.vtk,
+            checkpoint=args.checkpoint,
+            allow_partial=True,
+        )
     )
     status = 0 if r.complete else EXIT_NOT_CONVERGED
     if MPI.COMM_WORLD.rank != 0:
         return status
     payload = fe_snap_payload(r)
-    payload["vtk"] = args.vtk
+    payload["vtk"] = None if not_written is not None else args.vtk
+    _print_fe(args, design, factor, r, payload)
+    if not_written is not None:  # the result is printed; the file is the error (exit 1)
+        raise not_written
+    return status
+
+
+def _print_fe(args: argparse.Namespace, design, factor: float, r, payload: dict) -> None:
+    """The FE snap result on stdout (JSON or text), the did-not-converge line on stderr."""
     if not r.complete:
         # the followed part is printed (F_snap is on it); exit 3: the stroke was not reached
         print(
@@ -211,7 +228,7 @@ def _run_fe(args: argparse.Namespace) -> int:
         )
     if args.json:
         print_json(payload)
-        return status
+        return
     print(f"shell-FE axial snap-through, N={design.N}, lam={design.lam}, L0={args.L0} mm")
     print(
         f"  F_snap = {r.F_snap:.4g} N at u = {r.u_snap * 1e3:.2f} mm "
@@ -226,4 +243,3 @@ def _run_fe(args: argparse.Namespace) -> int:
         f"  {r.method}, {r.steps} steps, {r.n_dofs} DOFs, {r.newton_iterations} iterations, "
         f"{r.runtime:.1f} s"
     )
-    return status

@@ -6,7 +6,7 @@ import argparse
 import sys
 from typing import Any
 
-from ._common import print_json
+from ._common import add_force_arg, print_json
 from ._grid_args import add_config_args, add_grid_args, add_run_args
 from ._sweep_run import execute, report_run_failure
 
@@ -30,6 +30,7 @@ def add_args(p: argparse.ArgumentParser) -> None:
         default=None,
         help="also write the figures (Figs. 4b, 4c, 5) into DIR",
     )
+    add_force_arg(p, "a figure of --plot")
     p.add_argument(
         "--json",
         action="store_true",

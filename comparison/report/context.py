@@ -30,6 +30,9 @@ class Section:
         CSV name (without ``.csv``) -> rows.
     first : bool
         Shown at the top of the page, before the sections computed earlier (a summary).
+    failures : list of dict
+        The items of the section that failed, ``{"item": label, "reason": one line}``
+        (the section is shown without them; the report lists them at the top).
     """
 
     key: str
@@ -38,6 +41,7 @@ class Section:
     data: dict = field(default_factory=dict)
     tables: dict[str, list[dict]] = field(default_factory=dict)
     first: bool = False
+    failures: list[dict] = field(default_factory=list)
 
 
 @dataclass(frozen=True)

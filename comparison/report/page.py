@@ -96,6 +96,7 @@ img{max-width:100%;border:1px solid #eee;margin:0.4em 0}
 figure{display:inline-block;margin:0.4em;max-width:32%} figcaption{font-size:0.8em}
 h2{border-bottom:2px solid #4a6fa5;padding-bottom:0.2em;margin-top:2em}
 code{background:#f4f4f4;padding:0 3px}
+.failed{color:#a00000;text-align:left} div.failed{border:2px solid #a00000;padding:0 1em}
 pre{white-space:pre-wrap;background:#f8f8f8;padding:0.5em}
 .meta{color:#666;font-size:0.85em}
 """
@@ -128,4 +129,7 @@ def write_csv(path: Path, rows: list[dict]) -> None:
     w.writeheader()
     for r in rows:
         w.writerow({k: (json.dumps(v) if isinstance(v, dict | list) else v) for k, v in r.items()})
-    path.write_text(buf.getvalue())
+    from meshes.files import errors_naming
+
+    with errors_naming(path):  # a full disk names the file
+        path.write_text(buf.getvalue())

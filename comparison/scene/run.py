@@ -10,6 +10,7 @@ from types import MappingProxyType
 from typing import Any
 
 from bar_hinge.kresling import KreslingStiffness
+from meshes.files import errors_naming
 
 from .._io import RUN_STAMP, atomic_directory, atomic_write_text
 from ..payloads import dumps_strict
@@ -175,7 +176,10 @@ def write_scene_outputs(scene: Scene, result: dict, out_dir: Path) -> None:
     if scene.outputs.get("json", True):
         atomic_write_text(out_dir / "results.json", dumps_strict(public(result), indent=2))
     if scene.outputs.get("csv", True):
-        with open(out_dir / "cases.csv", "w", newline="") as fh:
+        with (
+            errors_naming(out_dir / "cases.csv"),
+            open(out_dir / "cases.csv", "w", newline="") as fh,
+        ):
             w = csv.DictWriter(fh, fieldnames=SUMMARY_COLUMNS, extrasaction="ignore")
             w.writeheader()
             for e in result["cases"]:

@@ -11,8 +11,10 @@ neighbours on the grid along each parameter, and what each constraint excluded.
 
 Trust no row: a row is a candidate only if :func:`comparison.studies.sweep.row_problem` finds
 nothing wrong with it (status ``ok``, finite positive stiffnesses and ratio, finite snap force
-and facet angle ratio, a boolean ``bistable``), so a NaN or infinite ratio is never picked; the
-other rows are counted as ``untrusted``.  A design that appears in two rows is refused
+and facet angle ratio, a boolean ``bistable``, derived columns that agree with the columns
+they are computed from), so a NaN or infinite ratio, or a ratio that is not ``K_B1/K_B0``, is
+never picked; the other rows are counted as ``untrusted`` (the first one is kept in the
+selection, for the warning of ``kresling select``).  A design that appears in two rows is refused
 (``ValueError`` naming it): the sweep never writes duplicates, so they come from a
 concatenated or edited file whose two rows may disagree, and guessing which one is meant
 would make the choice depend on the order of the lines.
@@ -93,6 +95,7 @@ class Selection(NamedTuple):
     neighbours: dict[str, dict[str, Any] | None]  #: grid neighbours of ``best``
     F_snap_rank: int  #: rank of the best design's F_snap among the candidates (1: largest)
     untrusted: int = 0  #: rows skipped by :func:`comparison.studies.sweep.row_problem`
+    first_untrusted: tuple[int, str] | None = None  #: (row index, problem) of the first one
 
 
 def _score(row: dict[str, Any]) -> tuple:
@@ -148,6 +151,7 @@ def select_design(
     problems = [row_problem(r) for r in rows]
     valid = [r for r, p in zip(rows, problems, strict=True) if p is None and r["status"] == "ok"]
     untrusted = sum(p is not None for p in problems)
+    first_untrusted = next(((i, p) for i, p in enumerate(problems) if p is not None), None)
     if not valid:
         detail = next((p for p in problems if p is not None), None)
         raise ValueError(
@@ -180,6 +184,7 @@ def select_design(
         neighbours=_neighbours(best, valid),
         F_snap_rank=1 + above,
         untrusted=untrusted,
+        first_untrusted=first_untrusted,
     )
 
 

@@ -11,20 +11,35 @@ coarsest mesh of the sequence, in :data:`NL_WORKERS` worker processes beside the
 (:func:`nonlinear_fe_entry`): its K_B, tangent and secant are scaled by the linear
 discretization correction ``K_lin(extrapolated) / K_lin(coarsest)``, i.e.
 ``K_NL = rho K_lin(extrapolated)`` with ``rho = K_NL / K_lin`` on the coarsest mesh
-(``docs/shell_fe.md``, "Mesh convergence of the nonlinear K_B").
+(``docs/shell_fe.md``, "Mesh convergence of the nonlinear K_B").  A nonlinear bend that
+fails (an ordinary error, :func:`comparison._failures.is_item_failure`) fails alone: its
+row shows the reason (``fe_nl_K_B<state>_error``), :attr:`TableStudy.failures` lists it,
+and it is not cached, so the next run computes it again.  A worker's error keeps its class:
+only a solver that did not converge is a :class:`shell_fe.SolverError`.
 """
 
 from __future__ import annotations
 
+import builtins
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from bar_hinge.design import PAPER_TABLE, TABLE_DESIGNS
 
 from .._cache import ResultCache
+from .._failures import is_item_failure, reason
 from .fe_bend import NL_STEPS, fe_bend_cached, fe_bend_nl_entry, fe_bend_nl_key, level_size
 
-__all__ = ["NL_WORKERS", "TableStudy", "design_label", "nonlinear_fe_entry", "rel", "table_study"]
+__all__ = [
+    "NL_WORKERS",
+    "TableStudy",
+    "WorkerError",
+    "design_label",
+    "nonlinear_fe_entry",
+    "rel",
+    "table_study",
+    "worker_error",
+]
 
 
 def design_label(N: int, lam: float, L0_mm: float) -> str:
@@ -58,13 +73,17 @@ class TableStudy:
         design label -> state -> ``{"runs": [FE bend payloads, coarse first],
         "K_B_Nm_per_rad": extrapolated or finest, "K_B_finest_Nm_per_rad", and for three
         meshes "extrapolated_Nm_per_rad", "order", "rel_error", "nonlinear"}``
-        (``"nonlinear"``: :func:`nonlinear_fe_entry`).
+        (``"nonlinear"``: :func:`nonlinear_fe_entry`, ``None`` if it failed, the reason in
+        ``"nonlinear_error"``).
+    failures : list of dict
+        The items that failed: ``{"item": label, "reason": "TypeName: message"}``.
     """
 
     rows: list[dict]
     curves: list[dict]
     models: dict
     fe_runs: dict
+    failures: list[dict] = field(default_factory=list)
 
 
 def _bar_hinge_entry(scene, test: str, state: int) -> dict:
@@ -147,6 +166,30 @@ def nonlinear_fe_entry(run: dict, entry: dict) -> dict:
 NL_WORKERS = 2
 
 
+class WorkerError(RuntimeError):
+    """A nonlinear FE worker failed in a way that no built-in exception class names (it
+    ended early, or raised an exception of a class of its own)."""
+
+
+def worker_error(msg: dict) -> Exception:
+    """The exception in the caller for the error line ``msg`` of a worker
+    (:mod:`comparison.studies._nl_worker`): a :class:`shell_fe.SolverError` for a solver
+    that did not converge, the built-in class the worker raised (``TimeoutError``,
+    ``MemoryError``, ...), else a :class:`WorkerError`."""
+    text = f"nonlinear FE bend (worker): {msg['error']}"
+    if msg.get("solver"):
+        from shell_fe import SolverError
+
+        return SolverError(text)
+    cls = getattr(builtins, str(msg.get("type", "")), None)
+    if isinstance(cls, type) and issubclass(cls, Exception):
+        try:
+            return cls(text)
+        except TypeError:  # a class whose constructor needs more than a message
+            pass
+    return WorkerError(f"{text} ({msg.get('type', 'unknown error')})")
+
+
 class _NonlinearWorkers:
     """The nonlinear bends that are not cached, computed by :data:`NL_WORKERS` worker
     processes (``python -m comparison.studies._nl_worker``, job ``i`` on worker
@@ -184,23 +227,27 @@ class _NonlinearWorkers:
         return self._key(design, state) in self.index
 
     def result(self, design, state: int) -> dict:
-        """The payload of one job (waits for it); raises if the worker failed."""
+        """The payload of one job (waits for it); raises :func:`worker_error` of the
+        worker's error, a :class:`WorkerError` if the worker ended early."""
         import json
-
-        from shell_fe import SolverError
 
         i = self.index[self._key(design, state)]
         proc = self.procs[i % len(self.procs)]
         while i not in self.results:
             line = proc.stdout.readline()
             if not line:
-                raise RuntimeError(f"a nonlinear FE worker ended early (exit code {proc.wait()})")
+                raise WorkerError(f"a nonlinear FE worker ended early (exit code {proc.wait()})")
             msg = json.loads(line)
             self.results[msg["index"]] = msg
         msg = self.results.pop(i)
         if "error" in msg:
-            raise SolverError(f"nonlinear FE bend (worker): {msg['error']}")
+            raise worker_error(msg)
         return msg["value"]
+
+    def kill(self) -> None:
+        """SIGKILL every worker (the clean-up when the process ends without unwinding)."""
+        for proc in self.procs:
+            proc.kill()
 
     def close(self, kill: bool = False) -> None:
         for proc in self.procs:
@@ -221,9 +268,9 @@ def table_row(key: tuple[int, float, float], bh: dict, snap: dict, fe: dict) -> 
     t1, t0 = bh[1]["K_B_tangent_Nm_per_rad"], bh[0]["K_B_tangent_Nm_per_rad"]
     f1 = fe[1]["K_B_Nm_per_rad"] if fe else None
     f0 = fe[0]["K_B_Nm_per_rad"] if fe else None
-    nl = {s: fe[s]["nonlinear"] for s in (1, 0)} if fe and "nonlinear" in fe[1] else {}
-    n1 = nl[1]["K_B_Nm_per_rad"] if nl else None
-    n0 = nl[0]["K_B_Nm_per_rad"] if nl else None
+    nl = {s: fe[s].get("nonlinear") or {} for s in (1, 0)} if fe else {1: {}, 0: {}}
+    n1 = nl[1].get("K_B_Nm_per_rad")
+    n0 = nl[0].get("K_B_Nm_per_rad")
     return {
         "design": design_label(N, lam, L0),
         "N": N,
@@ -253,13 +300,15 @@ def table_row(key: tuple[int, float, float], bh: dict, snap: dict, fe: dict) -> 
         "fe_runtime0_s": sum(r["runtime_s"] for r in fe[0]["runs"]) if fe else None,
         "fe_nl_K_B1_Nm_per_rad": n1,
         "fe_nl_K_B0_Nm_per_rad": n0,
-        "fe_nl_ratio": (n1 / n0) if nl else None,
-        "fe_nl_K_B1_tangent_Nm_per_rad": nl[1]["K_B_tangent_Nm_per_rad"] if nl else None,
-        "fe_nl_K_B0_tangent_Nm_per_rad": nl[0]["K_B_tangent_Nm_per_rad"] if nl else None,
-        "fe_nl_K_B1_secant_Nm_per_rad": nl[1]["K_B_secant_Nm_per_rad"] if nl else None,
-        "fe_nl_K_B0_secant_Nm_per_rad": nl[0]["K_B_secant_Nm_per_rad"] if nl else None,
-        "fe_nl_runtime1_s": nl[1]["runtime_s"] if nl else None,
-        "fe_nl_runtime0_s": nl[0]["runtime_s"] if nl else None,
+        "fe_nl_ratio": (n1 / n0) if n1 is not None and n0 is not None else None,
+        "fe_nl_K_B1_tangent_Nm_per_rad": nl[1].get("K_B_tangent_Nm_per_rad"),
+        "fe_nl_K_B0_tangent_Nm_per_rad": nl[0].get("K_B_tangent_Nm_per_rad"),
+        "fe_nl_K_B1_secant_Nm_per_rad": nl[1].get("K_B_secant_Nm_per_rad"),
+        "fe_nl_K_B0_secant_Nm_per_rad": nl[0].get("K_B_secant_Nm_per_rad"),
+        "fe_nl_runtime1_s": nl[1].get("runtime_s"),
+        "fe_nl_runtime0_s": nl[0].get("runtime_s"),
+        "fe_nl_K_B1_error": fe[1].get("nonlinear_error") if fe else None,
+        "fe_nl_K_B0_error": fe[0].get("nonlinear_error") if fe else None,
         "fe_nl_vs_exp_K_B1": rel(n1, exp1[0]),
         "fe_nl_vs_exp_K_B0": rel(n0, exp0[0]),
         "bh_vs_fe_nl_K_B1": rel(k1, n1),
@@ -280,6 +329,74 @@ def table_row(key: tuple[int, float, float], bh: dict, snap: dict, fe: dict) -> 
     }
 
 
+def _bar_hinge_parts(cache: ResultCache, scene, key, step: Callable[[str], None]):
+    """The bar-hinge bends at both states and the snap-through of one design (cached)."""
+    bh = {}
+    for state in (1, 0):
+        bh[state] = cache.get(
+            {
+                "what": "bh_bend",
+                "scene": scene.name,
+                "state": state,
+                "settings": repr(scene.bar_hinge),
+            },
+            lambda st=state, sc=scene: _bar_hinge_entry(sc, "bend", st),
+        )
+        step(f"bar-hinge {key} ({state})")
+    snap = cache.get(
+        {"what": "bh_snap", "scene": scene.name, "settings": repr(scene.bar_hinge)},
+        lambda sc=scene: _bar_hinge_entry(sc, "snap", 1),
+    )
+    step(f"snap {key}")
+    return bh, snap
+
+
+def _nonlinear_item(cache: ResultCache, worker, design, state: int, fe_levels, w_mm: float) -> dict:
+    """The nonlinear FE bend of one design and state: from the cache, the worker or this
+    process."""
+    key = fe_bend_nl_key(design, state, fe_levels[0], w_mm, NL_STEPS)
+    if worker.has(design, state):
+        return cache.get(key, lambda: worker.result(design, state))
+    return cache.get(key, lambda: fe_bend_nl_entry(design, state, fe_levels[0], w_mm, NL_STEPS))
+
+
+def _add_nonlinear(
+    cache: ResultCache, worker, scene, key, fe: dict, fe_levels, w_mm: float, step, failures
+) -> None:
+    """Put the nonlinear FE entry of each state into ``fe[state]["nonlinear"]`` (``None``
+    and ``"nonlinear_error"`` if it failed, then listed in ``failures``)."""
+    for state in (1, 0):
+        try:
+            run = _nonlinear_item(cache, worker, scene.design, state, fe_levels, w_mm)
+        except Exception as exc:
+            if not is_item_failure(exc):
+                raise
+            why = reason(exc)
+            fe[state]["nonlinear"] = None
+            fe[state]["nonlinear_error"] = why
+            failures.append({"item": f"FE nonlinear {design_label(*key)} ({state})", "reason": why})
+        else:
+            fe[state]["nonlinear"] = nonlinear_fe_entry(run, fe[state])
+        step(f"FE nonlinear {key} ({state})")
+
+
+def _curves(label: str, key, bh: dict, fe: dict) -> dict:
+    """The moment-angle curves of one design (the figure's input)."""
+    exp = {1: PAPER_TABLE[key]["exp1"], 0: PAPER_TABLE[key]["exp0"]}
+    states = {}
+    for s in (0, 1):
+        nl = fe[s].get("nonlinear") if fe else None
+        states[s] = {
+            "bh_angle": bh[s]["angle_rad"],
+            "bh_moment": bh[s]["M_Nm"],
+            "fe_K_B": fe[s]["K_B_Nm_per_rad"] if fe else None,
+            "fe_nl_angle": nl["angle_rad"] if nl else None,
+            "fe_nl_moment": nl["M_Nm"] if nl else None,
+            "exp": exp[s],
+        }
+    return {"label": label, "states": states}
+
+
 def table_study(
     cache: ResultCache, fe_levels: Sequence[dict] | None, w_mm: float, step: Callable[[str], None]
 ) -> TableStudy:
@@ -298,10 +415,11 @@ def table_study(
     step : callable
         Called with a label after each item (progress, interruption checkpoint).
     """
+    from .._signals import on_terminate
     from ..scene import default_scenes
 
     scenes = {(s.design.N, s.design.lam, round(s.design.L0 * 1e3, 6)): s for s in default_scenes()}
-    rows, curves, fe_runs = [], [], {}
+    rows, curves, fe_runs, failures = [], [], {}, []
     models: dict = {}
     nonlinear = bool(fe_levels) and len(fe_levels) == 3
     worker = (
@@ -310,79 +428,35 @@ def table_study(
         else None
     )
     try:
-        parts = {}
-        for key in TABLE_DESIGNS:  # the linear runs first, while the worker runs
-            scene = scenes[key]
-            bh = {}
-            for state in (1, 0):
-                bh[state] = cache.get(
-                    {
-                        "what": "bh_bend",
-                        "scene": scene.name,
-                        "state": state,
-                        "settings": repr(scene.bar_hinge),
-                    },
-                    lambda st=state, sc=scene: _bar_hinge_entry(sc, "bend", st),
-                )
-                step(f"bar-hinge {key} ({state})")
-            snap = cache.get(
-                {"what": "bh_snap", "scene": scene.name, "settings": repr(scene.bar_hinge)},
-                lambda sc=scene: _bar_hinge_entry(sc, "snap", 1),
-            )
-            step(f"snap {key}")
-            fe = {}
-            if fe_levels:
-                for state in (1, 0):
-                    fe[state] = fe_sequence(
-                        cache, scene.design, state, fe_levels, w_mm, step, str(key)
+        with on_terminate(worker.kill if worker is not None else lambda: None):
+            parts = {}
+            for key in TABLE_DESIGNS:  # the linear runs first, while the worker runs
+                scene = scenes[key]
+                bh, snap = _bar_hinge_parts(cache, scene, key, step)
+                fe = {}
+                if fe_levels:
+                    for state in (1, 0):
+                        fe[state] = fe_sequence(
+                            cache, scene.design, state, fe_levels, w_mm, step, str(key)
+                        )
+                parts[key] = (bh, snap, fe)
+            for key in TABLE_DESIGNS:
+                label = design_label(*key)
+                bh, snap, fe = parts[key]
+                if nonlinear:
+                    _add_nonlinear(
+                        cache, worker, scenes[key], key, fe, fe_levels, w_mm, step, failures
                     )
-            parts[key] = (bh, snap, fe)
-        for key in TABLE_DESIGNS:
-            scene = scenes[key]
-            label = design_label(*key)
-            bh, snap, fe = parts[key]
-            if fe:
-                fe_runs[label] = fe
-            if nonlinear:
-                for state in (1, 0):
-                    nl_key = fe_bend_nl_key(scene.design, state, fe_levels[0], w_mm, NL_STEPS)
-                    run = cache.get(
-                        nl_key,
-                        (lambda st=state, d=scene.design: worker.result(d, st))
-                        if worker.has(scene.design, state)
-                        else (
-                            lambda st=state, d=scene.design: fe_bend_nl_entry(
-                                d, st, fe_levels[0], w_mm, NL_STEPS
-                            )
-                        ),
-                    )
-                    fe[state]["nonlinear"] = nonlinear_fe_entry(run, fe[state])
-                    step(f"FE nonlinear {key} ({state})")
-            rows.append(table_row(key, bh, snap, fe))
-            exp = {1: PAPER_TABLE[key]["exp1"], 0: PAPER_TABLE[key]["exp0"]}
-            curves.append(
-                {
-                    "label": label,
-                    "states": {
-                        s: {
-                            "bh_angle": bh[s]["angle_rad"],
-                            "bh_moment": bh[s]["M_Nm"],
-                            "fe_K_B": fe[s]["K_B_Nm_per_rad"] if fe else None,
-                            "fe_nl_angle": fe[s]["nonlinear"]["angle_rad"] if nonlinear else None,
-                            "fe_nl_moment": fe[s]["nonlinear"]["M_Nm"] if nonlinear else None,
-                            "exp": exp[s],
-                        }
-                        for s in (0, 1)
-                    },
-                }
-            )
-            models.setdefault("bar_hinge", {})[label] = {"bend": bh, "snap": snap}
-            if fe:
-                models.setdefault("shell_fe", {})[label] = fe
+                rows.append(table_row(key, bh, snap, fe))
+                curves.append(_curves(label, key, bh, fe))
+                models.setdefault("bar_hinge", {})[label] = {"bend": bh, "snap": snap}
+                if fe:
+                    fe_runs[label] = fe
+                    models.setdefault("shell_fe", {})[label] = fe
     except BaseException:
         if worker is not None:  # an error or an interruption: stop the worker now
             worker.close(kill=True)
         raise
     if worker is not None:
         worker.close()
-    return TableStudy(rows=rows, curves=curves, models=models, fe_runs=fe_runs)
+    return TableStudy(rows=rows, curves=curves, models=models, fe_runs=fe_runs, failures=failures)

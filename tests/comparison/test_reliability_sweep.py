@@ -33,6 +33,7 @@ from comparison.studies.sweep import (
     row_problem,
     run_sweep,
 )
+from comparison.studies.sweep.storage import parse_value
 
 GRID = ["--N", "4", "--lam", "0.8", "--L0", "30"]
 SMALL = [(4, 0.8, 30.0), (6, 0.8, 30.0)]
@@ -521,6 +522,8 @@ def test_resume_recomputes_untrusted_rows(tmp_path, small_csv, cells):
 
 
 def test_row_problem():
+    from bar_hinge.design import KreslingDesign
+
     good = dict.fromkeys(COLUMNS)
     good.update(
         N=4,
@@ -532,7 +535,7 @@ def test_row_problem():
         K_B0_Nm_per_rad=1.0,
         stiffness_ratio=2.0,
         F_snap_N=3.0,
-        facet_angle_ratio=1.1,
+        facet_angle_ratio=KreslingDesign.from_mm(4, 30.0, 30.0, 0.8).facet_angle_ratio,
         bistable=True,
     )
     assert row_problem(good) is None
@@ -781,3 +784,200 @@ def test_worker_init_ends_the_worker_with_its_parent(tmp_path, platform):
         proc.kill()
         proc.wait(timeout=30)
     assert _wait_gone([grandchild]) == []
+
+
+# ----------------------------------------- class 8: select while a sweep writes the file
+def _partial(tmp_path: Path, small_csv: Path, designs: int, rows: int) -> Path:
+    """``small_csv`` as a sweep of ``designs`` designs has it after ``rows`` rows and half
+    of the next line (the header records ``designs``)."""
+    lines = small_csv.read_text().splitlines(keepends=True)
+    header = json.loads(lines[0][len("# kresling-sweep ") :])
+    assert header["designs"] == 2  # recorded by the sweep that wrote it
+    header["designs"] = designs
+    path = tmp_path / "running.csv"
+    text = f"# kresling-sweep {json.dumps(header)}\n{lines[1]}" + "".join(lines[2 : 2 + rows])
+    path.write_text(text + lines[2 + rows][:25])
+    return path
+
+
+def _select_json(capsys, path: Path) -> tuple[dict, list[str]]:
+    assert main(["select", "--csv", str(path), "--json"]) == 0
+    captured = capsys.readouterr()
+    assert "Traceback" not in captured.err
+    return json.loads(captured.out), captured.err.strip().splitlines()
+
+
+def test_select_during_a_sweep_says_it_is_running(tmp_path, capsys, small_csv):
+    from comparison.studies.sweep.storage import exclusive
+
+    path = _partial(tmp_path, small_csv, designs=5, rows=1)
+    with exclusive(path):  # held as a running sweep holds it
+        out, err = _select_json(capsys, path)
+        assert err == [
+            f"kresling: warning: {path} is being written by a running sweep (1 of 5 designs "
+            "so far); the selection is over those"
+        ]
+        assert (out["complete"], out["designs_expected"], out["rows"]) == (False, 5, 1)
+        assert out["best"]["N"] == 4
+        assert main(["select", "--csv", str(path)]) == 0
+        captured = capsys.readouterr()
+        assert captured.err.count("being written by a running sweep (1 of 5") == 1
+        assert captured.out.startswith("selected N=4")
+    assert not (tmp_path / "running.csv.lock").exists()
+
+
+def test_select_over_an_empty_running_sweep_is_one_line(tmp_path, capsys, small_csv):
+    from comparison.studies.sweep.storage import exclusive
+
+    path = _partial(tmp_path, small_csv, designs=5, rows=0)
+    with exclusive(path):
+        _one_line(
+            capsys,
+            2,
+            ["select", "--csv", str(path)],
+            ("no successful design among the 0 sweep rows", "running sweep (0 of 5 designs"),
+        )
+
+
+def test_select_after_an_interrupted_sweep_says_so(tmp_path, capsys, small_csv):
+    path = _partial(tmp_path, small_csv, designs=5, rows=1)  # no lock: the sweep is gone
+    (tmp_path / "running.csv.lock").write_text("")  # left by a killed sweep, held by none
+    out, err = _select_json(capsys, path)
+    assert len(err) == 1
+    assert err[0].startswith(f"kresling: warning: {path} holds 1 of the 5 designs")
+    assert "interrupted" in err[0]
+    assert (out["complete"], out["designs_expected"]) == (False, 5)
+
+
+def test_select_of_a_finished_sweep_is_complete_without_a_word(tmp_path, capsys, small_csv):
+    out, err = _select_json(capsys, small_csv)
+    assert err == []
+    assert (out["complete"], out["designs_expected"], out["rows"]) == (True, 2, 2)
+    legacy = tmp_path / "legacy.csv"  # a header without "designs" (files of earlier versions)
+    lines = small_csv.read_text().splitlines(keepends=True)
+    header = json.loads(lines[0][len("# kresling-sweep ") :])
+    del header["designs"]
+    legacy.write_text(f"# kresling-sweep {json.dumps(header)}\n" + "".join(lines[1:]))
+    out, err = _select_json(capsys, legacy)
+    assert err == []
+    assert (out["complete"], out["designs_expected"]) == (True, None)
+    assert "designs_expected_null_reason" in out
+
+
+def test_select_inside_a_real_sweep_sees_the_rows_so_far(tmp_path, capsys):
+    """``kresling select`` called by the sweep itself while it computes its third design:
+    the two rows written so far, the lock held, the header's count of designs."""
+    path = tmp_path / "live.csv"
+    seen = []
+    points = [(4, 0.8, 30.0), (6, 0.8, 30.0), (5, 0.8, 30.0)]
+
+    def evaluate(point, config):
+        if len(seen) == 2:
+            capsys.readouterr()
+            status = main(["select", "--csv", str(path), "--json"])
+            captured = capsys.readouterr()
+            seen.append((status, json.loads(captured.out), captured.err))
+        seen.append(point)
+        return evaluate_design(point, config)
+
+    run_sweep(points, path, workers=1, chunksize=1, progress=False, evaluate=evaluate)
+    status, out, err = seen[2]
+    assert status == 0
+    assert (out["rows"], out["complete"], out["designs_expected"]) == (2, False, 3)
+    assert "running sweep (2 of 3 designs so far)" in err
+    assert read_sweep(path)[0]["designs"] == 3
+    out, err = _select_json(capsys, path)
+    assert (out["rows"], out["complete"], err) == (3, True, [])
+
+
+def test_a_reader_probe_never_refuses_a_sweep(tmp_path):
+    """The shared ``flock`` of :func:`sweep_running` is let go at once; a sweep starting
+    meanwhile waits for it (up to SHARED_PROBE_WAIT_S) instead of reporting another sweep."""
+    import fcntl
+    import threading
+
+    from comparison.studies.sweep import storage
+
+    path = tmp_path / "s.csv"
+    assert not storage.sweep_running(path)
+    assert not storage.lock_path_of(path).exists()  # the probe creates no lock file
+    with open(storage.lock_path_of(path), "w") as probe:
+        fcntl.flock(probe, fcntl.LOCK_SH | fcntl.LOCK_NB)  # a reader, probing
+        threading.Timer(0.1, probe.close).start()
+        with storage.exclusive(path):
+            assert storage.sweep_running(path)
+    with open(storage.lock_path_of(path), "w") as reader:  # held too long: another sweep
+        fcntl.flock(reader, fcntl.LOCK_SH | fcntl.LOCK_NB)
+        with (
+            pytest.raises(SweepConfigError, match="being written by another sweep"),
+            storage.exclusive(path),
+        ):
+            pass
+
+
+def test_the_header_records_the_designs_of_the_sweep(tmp_path):
+    path = tmp_path / "h.csv"
+    run_sweep(SMALL[:1], path, workers=1, progress=False)
+    assert read_sweep(path)[0]["designs"] == 1
+    run_sweep(SMALL, path, workers=1, progress=False)  # resumed with one more design
+    assert read_sweep(path)[0]["designs"] == 2
+    run_sweep(SMALL[1:], path, workers=1, progress=False)  # a subset: the file keeps both
+    assert read_sweep(path)[0]["designs"] == 2
+
+
+# ------------------------------------------------------- class 9: rows consistent in themselves
+def _cells(small_csv: Path, N: int) -> dict[str, str]:
+    for line in small_csv.read_text().splitlines()[2:]:
+        cells = dict(zip(COLUMNS, line.split(","), strict=True))
+        if cells["N"] == str(N):
+            return cells
+    raise AssertionError(N)
+
+
+INCONSISTENT = [
+    ({"K_B1_Nm_per_rad": "9.0"}, "stiffness_ratio"),
+    ({"K_B0_Nm_per_rad": "0.125"}, "contradicts K_B1/K_B0"),
+    ({"stiffness_ratio": "5.5"}, "contradicts K_B1/K_B0"),
+    ({"facet_angle_ratio": "2.5"}, "facet_angle_ratio = 2.5 contradicts the design"),
+    ({"L_module1_mm": "99.0"}, "L_module1_mm = 99.0 contradicts the design"),
+    ({"L_module0_mm": "61.0"}, "L_module0_mm"),
+    ({"bistable": "false"}, "bistable = False contradicts F_min_N"),
+    ({"F_min_N": "0.5"}, "contradicts F_min_N = 0.5"),
+    ({"snap_limit_point": "false"}, "u_snap_mm"),
+]
+
+
+@pytest.mark.parametrize(("cells", "words"), INCONSISTENT, ids=[str(i) for i in range(9)])
+def test_an_inconsistent_row_is_untrusted(small_csv, cells, words):
+    row = next(r for r in read_sweep(small_csv)[1] if r["N"] == 6)
+    assert row_problem(row) is None
+    parsed = {c: parse_value(c, v) for c, v in {**_cells(small_csv, 6), **cells}.items()}
+    assert words in (row_problem(parsed) or "")
+
+
+def test_error_rows_are_checked_on_what_they_hold(small_csv):
+    row = next(r for r in read_sweep(small_csv)[1] if r["N"] == 6)
+    failed = {**row, "status": "error", "F_snap_N": None, "error": "snap: SolverError: x"}
+    assert row_problem(failed) is None
+    assert "stiffness_ratio" in row_problem({**failed, "K_B1_Nm_per_rad": 9.0})
+    assert row_problem({**failed, "stiffness_ratio": None, "K_B1_Nm_per_rad": 9.0}) is None
+
+
+@pytest.mark.parametrize(("cells", "words"), INCONSISTENT[:5], ids=[str(i) for i in range(5)])
+def test_resume_recomputes_an_inconsistent_row(tmp_path, small_csv, cells, words):
+    reference = read_sweep(small_csv)[1]
+    path = _edited(tmp_path, small_csv, "resume.csv", **cells)
+    result = run_sweep(SMALL, path, workers=1, progress=False)
+    assert (result.computed, result.skipped) == (1, 1)
+    assert _strip(read_sweep(path)[1]) == _strip(reference)
+
+
+def test_select_skips_an_inconsistent_row_with_one_warning(tmp_path, capsys, small_csv):
+    # the N = 6 row, the best one, has a K_B1 that contradicts its own ratio
+    path = _edited(tmp_path, small_csv, "k.csv", K_B1_Nm_per_rad="9.0")
+    out, err = _select_json(capsys, path)
+    assert out["best"]["N"] == 4
+    assert out["untrusted_rows"] == 1
+    assert len(err) == 1
+    assert err[0].startswith(f"kresling: warning: {path}: skipped 1 untrusted row (first: line 4:")
+    assert "stiffness_ratio" in err[0]

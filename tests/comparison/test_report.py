@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import errno
 import json
 import types
 
@@ -49,8 +50,8 @@ def test_report_files(quick_report):
         is True
     )
     stamp = (out / ".kresling-report").read_text().splitlines()
-    assert stamp[0] == "kresling-report output, stamp version 1"
-    assert {"index.html", "results.json", "vtk"} <= set(stamp[1:])
+    assert stamp[0] == "kresling-report output, stamp version 2"
+    assert {"index.html", "results.json", "vtk", "vtk/arm_configurations.vtk"} <= set(stamp[1:])
 
 
 def test_report_numbers_equal_the_commands(quick_report, capsys):
@@ -99,10 +100,10 @@ def test_failed_report_leaves_the_old_one(tmp_path):
     (out / "index.html").write_text("old")
     from comparison.report.sections import accuracy
 
-    def boom(*a, **k):
-        raise RuntimeError("interrupted")
+    def boom(*a, **k):  # a failed item alone would be listed; a full disk ends the report
+        raise OSError(errno.ENOSPC, "No space left on device", str(tmp_path / "f.png"))
 
-    with pytest.raises(RuntimeError, match="interrupted"):
+    with pytest.raises(OSError, match="No space left"):
         build_report(
             out,
             ReportConfig(quick=True, fe=False, sweep=False, arm=False, pictures=False),

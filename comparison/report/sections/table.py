@@ -3,6 +3,8 @@ and snap-through figures (:mod:`comparison.studies.table`)."""
 
 from __future__ import annotations
 
+import html
+
 from bar_hinge.design import TABLE_DESIGNS
 
 from ...studies.fe_bend import level_size
@@ -69,14 +71,23 @@ def _nonlinear_table(rows: list[dict]) -> str:
             f"{fixed(r[f'{prefix}_K_B{s}_secant_Nm_per_rad'])}"
         )
 
+    def nonlinear(r, s):
+        error = r.get(f"fe_nl_K_B{s}_error")
+        if error:
+            return f"<td class='failed'>failed: {html.escape(error)}</td>"
+        return f"<td>{three(r, 'fe_nl', s)}</td>"
+
+    def seconds(x):
+        return DASH if x is None else f"{x:.0f}"
+
     body = [
         f"<tr><td>{r['design']}</td><td>{three(r, 'bh', 1)}</td><td>{three(r, 'bh', 0)}</td>"
         f"<td>{fixed(r['fe_K_B1_Nm_per_rad'])}</td><td>{fixed(r['fe_K_B0_Nm_per_rad'])}</td>"
-        f"<td>{three(r, 'fe_nl', 1)}</td><td>{three(r, 'fe_nl', 0)}</td>"
+        f"{nonlinear(r, 1)}{nonlinear(r, 0)}"
         f"<td>{abs_pct(r['fe_K_B1_rel_discretization_error'])} / "
         f"{abs_pct(r['fe_K_B0_rel_discretization_error'])}</td>"
-        f"<td>{r['fe_runtime1_s']:.0f} / {r['fe_nl_runtime1_s']:.0f} ; "
-        f"{r['fe_runtime0_s']:.0f} / {r['fe_nl_runtime0_s']:.0f}</td></tr>"
+        f"<td>{seconds(r['fe_runtime1_s'])} / {seconds(r['fe_nl_runtime1_s'])} ; "
+        f"{seconds(r['fe_runtime0_s'])} / {seconds(r['fe_nl_runtime0_s'])}</td></tr>"
         for r in rows
     ]
     return f"<table>{head}{''.join(body)}</table>"
@@ -125,6 +136,8 @@ def _coarse_runs(fe_runs: dict) -> dict:
         if not fe:
             continue
         for state in (1, 0):
+            if fe[state].get("nonlinear_error"):
+                continue  # no nonlinear run to check the study against
             nl = fe[state].get("nonlinear")
             out[(key, state)] = (
                 fe[state]["runs"][0]["K_B_Nm_per_rad"],
@@ -201,13 +214,17 @@ def build(ctx: Context) -> Section:
         ],
         ctx.fig_dir / "snap_through.png",
     )
-    nonlinear = bool(rows) and rows[0].get("fe_nl_K_B1_Nm_per_rad") is not None
+    nonlinear = any(
+        r.get(f"fe_nl_K_B{s}_Nm_per_rad") is not None or r.get(f"fe_nl_K_B{s}_error")
+        for r in rows
+        for s in (1, 0)
+    )
     converged = []
     if nonlinear:
         from ...studies.nl_mesh_study import study_rows
 
         converged = study_rows(TABLE_DESIGNS, _coarse_runs(study.fe_runs))
-    sec = Section(KEY, TITLE)
+    sec = Section(KEY, TITLE, failures=study.failures)
     sec.html += [
         "<p>K_B in N m/rad. Bar-hinge K_B: slope of the moment-angle curve over 0-5 mm "
         "(<code>docs/bend.md</code>); tangent and 5 mm secant are in <code>table.csv</code>. "

@@ -202,7 +202,8 @@ def row_problem(row: dict[str, Any]) -> str | None:
 
     A row is untrusted if its status is neither ``ok`` nor ``error``, if its design values
     are missing, non-finite or impossible (``N < 3``, ``lam`` outside (0, 1), ``L0 < 0``,
-    ``R <= 0``), or if it says ``ok`` but one of the results (``K_B1``,
+    ``R <= 0``), if a column computed from others contradicts them
+    (:func:`row_inconsistency`), or if it says ``ok`` but one of the results (``K_B1``,
     ``K_B0``, their ratio, ``F_snap``, the facet angle ratio) is missing, not finite, or (for
     the stiffnesses and the ratio) not positive, or ``bistable`` is not a boolean.  The sweep
     itself never writes such rows (it records non-finite results as ``status=error``); they
@@ -224,6 +225,9 @@ def row_problem(row: dict[str, Any]) -> str | None:
             f"design N={row['N']}, lam={row['lam']!r}, L0_mm={row['L0_mm']!r}, "
             f"R_mm={row['R_mm']!r} is not a Kresling design"
         )
+    inconsistent = row_inconsistency(row)
+    if inconsistent is not None:
+        return inconsistent
     if status != "ok":
         return None
     for column in OK_NUMBERS:
@@ -240,3 +244,105 @@ def row_problem(row: dict[str, Any]) -> str | None:
     if not isinstance(row.get("bistable"), bool | np.bool_):
         return f"status ok but bistable is {row.get('bistable')!r}"
     return None
+
+
+#: Relative tolerance of ``stiffness_ratio`` against ``K_B1 / K_B0`` of the same row (the
+#: file holds ``repr`` floats: the quotient is reproduced to the last bit).
+RATIO_RTOL = 1e-9
+#: Relative tolerance of the closed-form geometry (``facet_angle_ratio``, ``L_module0_mm``,
+#: ``L_module1_mm``, the stroke) recomputed from the row's design, whose ``R_mm`` is
+#: rounded to 10 significant digits (``grid.clean``; up to 1e-10 seen).
+GEOMETRY_RTOL = 1e-8
+
+
+def _number(row: dict[str, Any], column: str) -> float | None:
+    """The finite number in ``column``, or None (missing, not a number, or non-finite)."""
+    value = row.get(column)
+    if isinstance(value, bool) or not isinstance(value, float | int) or not math.isfinite(value):
+        return None
+    return float(value)
+
+
+def _close(a: float, b: float, rtol: float, atol: float = 0.0) -> bool:
+    return abs(a - b) <= rtol * max(abs(a), abs(b)) + atol
+
+
+def row_inconsistency(row: dict[str, Any]) -> str | None:
+    """Which column of ``row`` contradicts the columns it is computed from, or None.
+
+    Checked where the columns are present and finite (an error row holds those computed
+    before its failure):
+
+    * ``stiffness_ratio == K_B1_Nm_per_rad / K_B0_Nm_per_rad`` (:data:`RATIO_RTOL`);
+    * ``facet_angle_ratio``, ``L_module0_mm``, ``L_module1_mm``: the closed forms of
+      :class:`bar_hinge.design.KreslingDesign` of the row's ``N``, ``R_mm``, ``L0_mm``,
+      ``lam`` (:data:`GEOMETRY_RTOL`);
+    * ``bistable == (F_min_N < 0)`` (both from the force after the first peak);
+    * without a limit point (``snap_limit_point`` false), ``u_snap_mm`` is the stroke
+      ``L_module1_mm - L_module0_mm`` (:func:`snap_force`).
+
+    The row's design values must have been checked already (:func:`row_problem`).
+    """
+    for check in (_ratio_problem, _geometry_problem, _snap_problem):
+        problem = check(row)
+        if problem is not None:
+            return problem
+    return None
+
+
+def _ratio_problem(row: dict[str, Any]) -> str | None:
+    k1, k0 = _number(row, "K_B1_Nm_per_rad"), _number(row, "K_B0_Nm_per_rad")
+    ratio = _number(row, "stiffness_ratio")
+    if None in (k1, k0, ratio) or k0 == 0.0:
+        return None
+    if not _close(ratio, k1 / k0, RATIO_RTOL):
+        return f"stiffness_ratio = {ratio!r} contradicts K_B1/K_B0 = {k1!r}/{k0!r} = {k1 / k0!r}"
+    return None
+
+
+def _geometry_problem(row: dict[str, Any]) -> str | None:
+    columns = ("facet_angle_ratio", "L_module0_mm", "L_module1_mm")
+    given = {c: _number(row, c) for c in columns}
+    if all(v is None for v in given.values()):
+        return None
+    from bar_hinge.design import DesignError, KreslingDesign
+
+    try:
+        design = KreslingDesign.from_mm(row["N"], row["R_mm"], row["L0_mm"], row["lam"])
+    except DesignError as exc:
+        present = ", ".join(c for c, v in given.items() if v is not None)
+        return f"{present} given for a design that has none ({exc})"
+    expected = {
+        "facet_angle_ratio": design.facet_angle_ratio,
+        "L_module0_mm": design.module_length(0) * 1e3,
+        "L_module1_mm": design.module_length(1) * 1e3,
+    }
+    for column, value in given.items():
+        if value is not None and not _close(value, expected[column], GEOMETRY_RTOL, 1e-12):
+            return (
+                f"{column} = {value!r} contradicts the design's {expected[column]!r} "
+                f"(N={row['N']}, R_mm={row['R_mm']!r}, L0_mm={row['L0_mm']!r}, "
+                f"lam={row['lam']!r})"
+            )
+    return None
+
+
+def _snap_problem(row: dict[str, Any]) -> str | None:
+    F_min, bistable = _number(row, "F_min_N"), row.get("bistable")
+    if _is_bool(bistable) and F_min is not None and bool(bistable) != (F_min < 0):
+        return f"bistable = {bool(bistable)} contradicts F_min_N = {F_min!r}"
+    limit = row.get("snap_limit_point")
+    u_snap = _number(row, "u_snap_mm")
+    L1, L0 = _number(row, "L_module1_mm"), _number(row, "L_module0_mm")
+    if _is_bool(limit) and not limit and None not in (u_snap, L1, L0):
+        stroke = L1 - L0
+        if not abs(u_snap - stroke) <= GEOMETRY_RTOL * abs(L1) + 1e-12:
+            return (
+                f"u_snap_mm = {u_snap!r} without a limit point contradicts the stroke "
+                f"L_module1_mm - L_module0_mm = {stroke!r}"
+            )
+    return None
+
+
+def _is_bool(value: Any) -> bool:
+    return isinstance(value, bool | np.bool_)

@@ -149,7 +149,7 @@ def _run_locked(
     for p in points:
         key = point_key(p)
         requested.setdefault(key, DesignPoint(*key))
-    done = prepare(path, config)
+    done = prepare(path, config, requested.keys())
     todo = [p for k, p in requested.items() if k not in done]
     skipped = len(requested) - len(todo)
     new_rows: list[dict[str, Any]] = []

@@ -7,6 +7,10 @@ Rows are appended and flushed as they come; :func:`write_sorted` rewrites the fi
 ``<file>.lock`` (``flock``) so that two sweeps never write one file; :func:`real_path`
 resolves symbolic links once, so the lock and every write go to the link's target.
 :func:`prepare` checks an existing file before a resume and keeps only its trusted rows.
+The header records, beside the settings, the number of designs the file holds once the
+sweep writing it is done (``"designs"``).  :func:`read_snapshot` reads a file that a sweep
+may be writing: the complete rows present, and whether a sweep holds the lock
+(:func:`sweep_running`, a shared ``flock`` attempt that never waits).
 """
 
 from __future__ import annotations
@@ -16,10 +20,11 @@ import io
 import json
 import math
 import os
-from collections.abc import Iterable
+import time
+from collections.abc import Collection, Iterable
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -74,15 +79,13 @@ def row_line(row: dict[str, Any]) -> str:
     return buffer.getvalue()
 
 
-def header_text(config: SweepConfig) -> str:
-    """The two header lines of a sweep file: the settings and the columns."""
-    return (
-        _HEADER_PREFIX
-        + json.dumps(config.metadata(), sort_keys=True)
-        + "\n"
-        + ",".join(COLUMNS)
-        + "\n"
-    )
+def header_text(config: SweepConfig, designs: int | None = None) -> str:
+    """The two header lines of a sweep file: the settings (and ``designs``, the number of
+    designs the file holds once its sweep is done) and the columns."""
+    meta = config.metadata()
+    if designs is not None:
+        meta["designs"] = int(designs)
+    return _HEADER_PREFIX + json.dumps(meta, sort_keys=True) + "\n" + ",".join(COLUMNS) + "\n"
 
 
 def read_sweep(
@@ -188,19 +191,28 @@ def _kind(column: str) -> str:
     return "a number"
 
 
-def write_sorted(path: Path, config: SweepConfig, rows: Iterable[dict[str, Any]]) -> None:
-    """Rewrite ``path`` sorted, atomically (``path`` is the resolved file, never a link)."""
+def write_sorted(
+    path: Path, config: SweepConfig, rows: Iterable[dict[str, Any]], designs: int | None = None
+) -> None:
+    """Rewrite ``path`` sorted, atomically (``path`` is the resolved file, never a link);
+    the header's ``designs`` is ``designs`` (default: the rows written)."""
     ordered = sorted(rows, key=point_key_of_row)
     tmp = path.with_name(path.name + ".tmp")
     with open(tmp, "w", newline="") as f:
-        f.write(header_text(config))
+        f.write(header_text(config, len(ordered) if designs is None else designs))
         for row in ordered:
             f.write(row_line(row))
     os.replace(tmp, path)
 
 
-def prepare(out: Path | None, config: SweepConfig) -> dict[tuple, dict[str, Any]]:
-    """Check or create the file; return the rows already in it by design key."""
+def prepare(
+    out: Path | None, config: SweepConfig, requested: Collection[tuple] = ()
+) -> dict[tuple, dict[str, Any]]:
+    """Check or create the file; return the rows already in it by design key.
+
+    ``requested`` are the design keys of the sweep about to run: the header's ``designs``
+    becomes the number of designs in the file and in ``requested`` together.
+    """
     if out is None:
         return {}
     if out.exists() and not out.is_file():
@@ -224,11 +236,11 @@ def prepare(out: Path | None, config: SweepConfig) -> dict[tuple, dict[str, Any]
             if row_problem(row) is None and row["R_mm"] == R_mm:
                 kept.setdefault(point_key_of_row(row), row)
         # rewrite without damaged lines so that appends start on a fresh line
-        write_sorted(out, config, kept.values())
+        write_sorted(out, config, kept.values(), len(kept.keys() | set(requested)))
         return kept
     out.parent.mkdir(parents=True, exist_ok=True)
     with open(out, "w", newline="") as f:
-        f.write(header_text(config))
+        f.write(header_text(config, len(set(requested))))
     return {}
 
 
@@ -238,20 +250,16 @@ def exclusive(path: Path | None):
     if path is None:
         yield
         return
-    import fcntl
-
     path.parent.mkdir(parents=True, exist_ok=True)
-    lock_path = path.with_name(path.name + ".lock")
+    lock_path = lock_path_of(path)
     while True:
         lock = open(lock_path, "w")  # noqa: SIM115 (held for the whole sweep, closed below)
-        try:
-            fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
+        if not _lock_exclusive(lock.fileno()):
             lock.close()
             raise SweepConfigError(
                 f"{path} is being written by another sweep (locked by "
                 f"{lock_path}); wait for it or choose another --out"
-            ) from None
+            )
         try:  # the holder before us may have removed the file we locked: lock the new one
             same = os.path.samestat(os.fstat(lock.fileno()), os.stat(lock_path))
         except FileNotFoundError:
@@ -264,6 +272,102 @@ def exclusive(path: Path | None):
     finally:
         lock_path.unlink(missing_ok=True)
         lock.close()
+
+
+#: How long :func:`exclusive` retries a lock held shared (a reader's probe, microseconds
+#: long: :func:`sweep_running`) before it reports another sweep [s].
+SHARED_PROBE_WAIT_S = 0.5
+
+
+def lock_path_of(path: Path) -> Path:
+    """The lock file of the sweep file ``path``: ``<path>.lock`` beside it."""
+    return path.with_name(path.name + ".lock")
+
+
+def _lock_exclusive(fd: int) -> bool:
+    """Take the exclusive ``flock`` of ``fd``; False if another process holds it (retried
+    for :data:`SHARED_PROBE_WAIT_S`, so that a reader's probe never refuses a sweep)."""
+    import fcntl
+
+    deadline = time.monotonic() + SHARED_PROBE_WAIT_S
+    while True:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            return True
+        except BlockingIOError:
+            if time.monotonic() >= deadline:
+                return False
+            time.sleep(0.02)
+
+
+def sweep_running(path: Path) -> bool:
+    """Whether a sweep holds the lock of ``path`` (:func:`exclusive`), i.e. is writing it.
+
+    A shared ``flock`` attempt on ``<path>.lock`` that never waits and is let go at once;
+    the lock file is never created (no lock file: no sweep).  A lock file left by a killed
+    sweep is held by no process and reads as no sweep.
+    """
+    import fcntl
+
+    try:
+        fd = os.open(lock_path_of(path), os.O_RDONLY | os.O_CLOEXEC)
+    except OSError:  # no lock file (or one that cannot be opened: no sweep can hold it)
+        return False
+    try:
+        fcntl.flock(fd, fcntl.LOCK_SH | fcntl.LOCK_NB)
+    except BlockingIOError:
+        return True
+    finally:
+        os.close(fd)  # drops the shared lock
+    return False
+
+
+class SweepSnapshot(NamedTuple):
+    """A sweep file as :func:`read_snapshot` found it."""
+
+    meta: dict[str, Any]  #: the header (settings; ``designs`` if recorded)
+    rows: list[dict[str, Any]]  #: the complete rows, typed (:func:`read_sweep`)
+    line_numbers: list[int]  #: the file line of each row (1-based)
+    running: bool  #: a sweep held the file's lock while it was read: rows are missing
+
+    @property
+    def expected(self) -> int | None:
+        """The designs the file holds once its sweep is done (header ``designs``), or None
+        if the header does not record it."""
+        value = self.meta.get("designs")
+        return value if isinstance(value, int) and not isinstance(value, bool) else None
+
+
+def _identity(path: Path) -> tuple[int, int, int]:
+    st = path.stat()
+    return (st.st_ino, st.st_size, st.st_mtime_ns)
+
+
+def read_snapshot(path: str | os.PathLike, *, attempts: int = 3) -> SweepSnapshot:
+    """Read a sweep file that a sweep may be writing: its complete rows and whether a
+    sweep is still running on it.
+
+    A running sweep appends whole rows and replaces the file only atomically, so every
+    read is a consistent set of complete rows (a last line still being written is left
+    out, :func:`read_sweep`).  The lock is probed before and after the read
+    (:func:`sweep_running`); a file that changed during the read while no sweep held the
+    lock is read again (up to ``attempts`` reads).
+
+    Raises
+    ------
+    SweepConfigError
+        As :func:`read_sweep` (``strict``).
+    """
+    path = Path(path)
+    for _ in range(attempts):
+        before = _identity(path)
+        running = sweep_running(path)
+        lines: list[int] = []
+        meta, rows = read_sweep(path, line_numbers=lines)
+        running = running or sweep_running(path)
+        if running or _identity(path) == before:
+            break
+    return SweepSnapshot(meta, rows, lines, running)
 
 
 def real_path(out: str | os.PathLike) -> Path:

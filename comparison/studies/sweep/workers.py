@@ -1,14 +1,15 @@
 """The worker processes of a sweep's process pool: spawned, quiet, ending with the sweep.
 
 :func:`pool_factory` starts a spawned ``ProcessPoolExecutor`` whose workers run
-:func:`worker_init` (die with the parent, stdout and stderr to ``/dev/null``, SIGINT
-ignored) and tears it down at once when the sweep ends by an exception;
-:func:`submit_all` submits the chunks with SIGINT blocked while the pool spawns.
+:func:`worker_init` (die with the parent, stdout and stderr to ``/dev/null``, SIGINT and
+SIGHUP ignored) and tears it down at once when the sweep ends by an exception;
+:func:`submit_all` submits the chunks with both blocked while the pool spawns.
 """
 
 from __future__ import annotations
 
 import os
+import signal
 import sys
 import time
 from collections.abc import Sequence
@@ -30,13 +31,13 @@ def worker_init(parent_pid: int) -> None:
     * stdout and stderr are pointed at ``/dev/null``: a worker never holds the parent's
       stdout, so ``kresling sweep ... | tee log`` sees end-of-file when the parent ends.
       (Errors of a design are returned in its row, not printed.)
-    * SIGINT is ignored: Ctrl-C reaches the whole process group, and only the parent acts
-      on it (it shuts the pool down and prints one line).
+    * SIGINT and SIGHUP are ignored: Ctrl-C and a terminal's hang-up reach the whole
+      process group, and only the parent acts on them (it shuts the pool down and prints
+      one line).
     """
-    import signal
-
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})  # blocked while spawning
+    for signum in _PARENT_ACTS_ON:
+        signal.signal(signum, signal.SIG_IGN)
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, _PARENT_ACTS_ON)  # blocked while spawning
     armed = False
     if sys.platform.startswith("linux"):
         try:
@@ -67,6 +68,10 @@ def worker_init(parent_pid: int) -> None:
         pass
 
 
+#: Signals that reach the whole process group and that only the sweep's main process acts on.
+_PARENT_ACTS_ON = {signal.SIGINT, signal.SIGHUP}
+
+
 @contextmanager
 def pool_factory(workers: int):
     """A spawned process pool whose workers end with the sweep, however it ends.
@@ -79,12 +84,13 @@ def pool_factory(workers: int):
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
 
-    executor = ProcessPoolExecutor(
-        max_workers=workers,
-        mp_context=multiprocessing.get_context("spawn"),
-        initializer=worker_init,
-        initargs=(os.getpid(),),
-    )
+    with _blocked(_PARENT_ACTS_ON):  # the resource tracker starts here and keeps the mask
+        executor = ProcessPoolExecutor(
+            max_workers=workers,
+            mp_context=multiprocessing.get_context("spawn"),
+            initializer=worker_init,
+            initargs=(os.getpid(),),
+        )
     try:
         yield executor
     except BaseException:
@@ -105,20 +111,30 @@ def pool_factory(workers: int):
 
 
 def submit_all(executor, tasks: Sequence, config: SweepConfig, evaluate: Evaluate) -> set[Future]:
-    """Submit every chunk with SIGINT blocked (the pool spawns its workers in ``submit``).
+    """Submit every chunk with SIGINT and SIGHUP blocked (the pool spawns its workers in
+    ``submit``).
 
-    A spawned worker inherits the blocked mask, so it cannot see a Ctrl-C before its
-    initializer ignores SIGINT; a Ctrl-C in that window reaches the parent when the mask
-    is restored, as a ``KeyboardInterrupt``.
+    A spawned worker inherits the blocked mask, so it cannot see a Ctrl-C or a hang-up before
+    its initializer ignores them; a signal in that window reaches the parent when the mask
+    is restored (Ctrl-C as a ``KeyboardInterrupt``).
     """
+    with _blocked(_PARENT_ACTS_ON):
+        return {executor.submit(evaluate_chunk, chunk, config, evaluate) for chunk in tasks}
+
+
+@contextmanager
+def _blocked(signals: set[int]):
+    """Block ``signals`` in the main thread for the block (a no-op in other threads): the
+    processes started meanwhile inherit the mask; a signal that arrives is delivered when
+    the block ends."""
     import signal
     import threading
 
     main = threading.current_thread() is threading.main_thread()
     if main:
-        signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+        signal.pthread_sigmask(signal.SIG_BLOCK, signals)
     try:
-        return {executor.submit(evaluate_chunk, chunk, config, evaluate) for chunk in tasks}
+        yield
     finally:
         if main:
-            signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+            signal.pthread_sigmask(signal.SIG_UNBLOCK, signals)
