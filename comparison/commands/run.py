@@ -90,6 +90,14 @@ def run(
         from shell_fe.availability import require_fe
 
         require_fe()
+    if scene.outputs.get("vtk", False):
+        from shell_fe.availability import fe_available
+
+        if not fe_available(("meshio",)):
+            raise ValueError(
+                f"{args.scene}: [outputs] vtk = true needs meshio, of the fe extra "
+                "(pip install -e '.[fe]'); or set vtk = false"
+            )
 
     def progress(msg: str) -> None:
         print(msg, file=sys.stderr, flush=True)

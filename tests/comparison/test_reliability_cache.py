@@ -204,6 +204,7 @@ def _bend_entries(cache: Path) -> list[Path]:
     return sorted(p for p in cache.glob("*.json") if '"what":"bh_bend"' in p.read_text())
 
 
+@pytest.mark.fe  # the report's figures need matplotlib
 def test_the_report_recomputes_corrupt_entries_and_counts_them(
     tmp_path, capsys, monkeypatch, table_report
 ):

@@ -19,7 +19,7 @@ from comparison.cli import EXIT_OS_ERROR, EXIT_USAGE, main
 
 DESIGN = ["--N", "8", "--lam", "0.8", "--L0", "30"]
 SMALL_GRID = ["--N", "4", "--lam", "0.7:0.8:2", "--L0", "15:30:2"]
-SCENE = str(Path(__file__).resolve().parents[2] / "comparison/scenes/table_N8_lam0.8_L0_30mm.toml")
+TABLE_SCENE = Path(__file__).resolve().parents[2] / "comparison/scenes/table_N8_lam0.8_L0_30mm.toml"
 
 
 def _kresling(args: list[str], cwd: Path, stdout) -> subprocess.CompletedProcess:
@@ -61,6 +61,16 @@ def _one_line(stderr: str) -> str:
 
 
 @pytest.fixture(scope="module")
+def scene(tmp_path_factory) -> Path:
+    """A Table scene without VTK output (which needs meshio, absent from the core install)."""
+    text = TABLE_SCENE.read_text()
+    assert "vtk = true" in text
+    path = tmp_path_factory.mktemp("scene") / "scene.toml"
+    path.write_text(text.replace("vtk = true", "vtk = false"))
+    return path
+
+
+@pytest.fixture(scope="module")
 def sweep_csv(tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("sweep") / "s.csv"
     assert main(["sweep", *SMALL_GRID, "--out", str(out), "--no-progress"]) == 0
@@ -73,18 +83,18 @@ CASES = {
     "select": ["select", "--csv", "{csv}"],
     "select json": ["select", "--csv", "{csv}", "--json"],
     "sweep json": ["sweep", *SMALL_GRID, "--out", "new.csv", "--json", "--no-progress"],
-    "run": ["run", SCENE, "--only", "bar_hinge", "--out", "rr"],
-    "run json": ["run", SCENE, "--only", "bar_hinge", "--out", "rr", "--json"],
+    "run": ["run", "{scene}", "--only", "bar_hinge", "--out", "rr"],
+    "run json": ["run", "{scene}", "--only", "bar_hinge", "--out", "rr", "--json"],
 }
 
 
-def _args(name: str, csv: Path) -> list[str]:
-    return [a.replace("{csv}", str(csv)) for a in CASES[name]]
+def _args(name: str, csv: Path, scene: Path) -> list[str]:
+    return [a.replace("{csv}", str(csv)).replace("{scene}", str(scene)) for a in CASES[name]]
 
 
 @pytest.mark.parametrize("name", sorted(CASES))
-def test_closed_stdout_is_refused_before_any_work(name, tmp_path, sweep_csv):
-    proc = _closed_stdout(_args(name, sweep_csv), tmp_path)
+def test_closed_stdout_is_refused_before_any_work(name, tmp_path, sweep_csv, scene):
+    proc = _closed_stdout(_args(name, sweep_csv, scene), tmp_path)
     assert proc.returncode == EXIT_USAGE, proc.stderr
     line = _one_line(proc.stderr)
     assert "standard output is closed" in line
@@ -92,9 +102,9 @@ def test_closed_stdout_is_refused_before_any_work(name, tmp_path, sweep_csv):
 
 
 @pytest.mark.parametrize("name", ["design", "design json", "select json", "sweep json", "run json"])
-def test_full_stdout_names_it_and_exits_1(name, tmp_path, sweep_csv):
+def test_full_stdout_names_it_and_exits_1(name, tmp_path, sweep_csv, scene):
     with open("/dev/full", "w") as full:
-        proc = _kresling(_args(name, sweep_csv), tmp_path, full)
+        proc = _kresling(_args(name, sweep_csv, scene), tmp_path, full)
     assert proc.returncode == EXIT_OS_ERROR, proc.stderr
     assert _one_line(proc.stderr) == "kresling: error: No space left on device: standard output"
 
@@ -144,3 +154,19 @@ def test_full_stdout_in_process(monkeypatch, capsys):
     assert status == EXIT_OS_ERROR
     assert err.strip() == "kresling: error: No space left on device: standard output"
     assert isinstance(sys.stdout, Full)  # restored after the run
+
+
+def test_vtk_output_without_meshio_is_refused_before_any_work(tmp_path, monkeypatch, capsys):
+    """A scene asking for VTK files needs meshio: without it, one line and exit 2 (core
+    install), not a ModuleNotFoundError after the cases ran."""
+    import shell_fe.availability
+
+    monkeypatch.setattr(shell_fe.availability, "fe_available", lambda packages: False)
+    out = tmp_path / "rr"
+    assert main(["run", str(TABLE_SCENE), "--only", "bar_hinge", "--out", str(out)]) == EXIT_USAGE
+    err = capsys.readouterr().err.strip()
+    assert err.endswith(
+        "[outputs] vtk = true needs meshio, of the fe extra "
+        "(pip install -e '.[fe]'); or set vtk = false"
+    )
+    assert not out.exists()
