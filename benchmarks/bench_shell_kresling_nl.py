@@ -14,30 +14,35 @@ benchmarks/bench_shell_kresling_nl.py MODE [--designs 0,1] [--states 1,0] [--ste
     (``vertex_size=None``): the time split (mesh, setup, linear, matrix assembly,
     factorization, solve, rest), the counts, K_B against the first run, and the ratios to
     the aims (120 s, 8 GB peak resident memory of the process, ``resource.getrusage``).
-``summary FILE ...``
-    The convergence table of ``docs/shell_fe.md`` from ``study`` output (:func:`estimate`).
+``summary [FILE ...]``
+    The convergence table of ``docs/shell_fe.md`` from ``study`` output (:func:`estimate`;
+    default: the stored study, every file of ``nl_mesh_study.STUDY_DIR``).
 ``study``
     The mesh study of the nonlinear K_B (``docs/shell_fe.md``): linear FE along the strips
     (one element per half strip; the three ``MESH_LEVELS["full"]`` meshes or ``--along
     16:8,8:4,4:2,2:1``, h:strip_along in mm) and across (the coarse level with 1 and
     ``--across`` elements per half strip, default 2,4,8; ``--factorization cholesky`` for
     the largest), the nonlinear FE on the coarse level and, with ``--rho2``, on the second
-    level (``--linear-only``, ``--nl-only``: a part); prints one JSON line per case.  The
-    lines behind the table of ``docs/shell_fe.md`` are in
-    ``benchmarks/results/kresling_nl_study/`` (``summary`` of all of them).
+    level (``--linear-only``, ``--nl-only``: a part); prints one JSON line per case;
+    ``--store NAME`` appends each line, checked against the schema the report reads it with
+    (:func:`comparison.data.schema.check_study_record`), to ``NAME.jsonl`` of the stored
+    study, ``comparison.studies.nl_mesh_study.STUDY_DIR``
+    (``comparison/data/kresling_nl_study/``).  The lines behind the table of
+    ``docs/shell_fe.md`` are there (``summary`` of all of them).
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import pathlib
 import resource
 import sys
 import time
 
 import dolfinx_solver  # noqa: F401
 
-from comparison.studies.nl_mesh_study import estimate, read_study
+from comparison.studies.nl_mesh_study import STUDY_DIR, estimate, read_study
 
 #: Radius of every design [mm] (the ``kresling`` default).
 R_MM = 30.0
@@ -233,13 +238,31 @@ def study(args) -> None:
             }
         out["peak_rss_GB"] = peak_rss_gb()
         print(json.dumps(out), flush=True)
+        _store_line(args.store, out)
+
+
+def _store_line(name: str, out: dict) -> None:
+    """Append ``out`` as one JSON line to ``STUDY_DIR/<name>.jsonl`` (the stored study the
+    report reads), checked first against the schema it is read with (a line the report
+    would refuse is not stored; it is printed all the same); nothing without ``name``."""
+    if not name:
+        return
+    from comparison.data.schema import check_study_record
+
+    path = STUDY_DIR / f"{name}.jsonl"
+    line = json.dumps(out)
+    check_study_record(json.loads(line), f"{path} (new line)")
+    STUDY_DIR.mkdir(parents=True, exist_ok=True)
+    with path.open("a") as f:
+        f.write(line + "\n")
 
 
 def summary(args) -> None:
-    """The convergence table of docs/shell_fe.md from ``study`` output files."""
+    """The convergence table of docs/shell_fe.md from ``study`` output files (default:
+    the stored study's)."""
     from bar_hinge.bend import moment_angle_slope, three_point_bend
 
-    cases = read_study(args.files)
+    cases = read_study(args.files or sorted(STUDY_DIR.glob("*.jsonl")))
     print(
         "| design (N, lam, L0 mm) | state | bar-hinge K_B | linear FE K_B: coarse / along "
         "extrap. / + across | across correction (order; counts) | rho = K_NL/K_lin coarse "
@@ -303,11 +326,19 @@ def main(argv=None) -> None:
     p.add_argument(
         "mode", nargs="?", default="table", choices=("table", "profile", "study", "summary")
     )
-    p.add_argument("files", nargs="*", help="summary: output files of study")
+    p.add_argument(
+        "files", nargs="*", help="summary: output files of study (default: the stored study)"
+    )
     p.add_argument("--designs", default="0,1,2,3", help="indices into DESIGNS")
     p.add_argument("--states", default="1,0")
     p.add_argument("--steps", type=int, default=4, help="push steps to 5 mm")
     p.add_argument("--rho2", action="store_true", help="study: nonlinear on level 2 too")
+    p.add_argument(
+        "--store",
+        default="",
+        metavar="NAME",
+        help="study: append the lines to NAME.jsonl of the stored study (comparison/data)",
+    )
     p.add_argument("--variants", default="0,1,2,3", help="profile: indices of the variants")
     p.add_argument(
         "--nl-only", action="store_true", help="study: only the nonlinear run on level 2"
@@ -331,6 +362,8 @@ def main(argv=None) -> None:
         "--across", default="2,4,8", help="study: elements per half strip beyond 1 (coarse level)"
     )
     args = p.parse_args(argv)
+    if args.store and pathlib.Path(args.store).name != args.store:
+        p.error(f"--store takes a file name without a directory, got {args.store!r}")
     {"table": table, "profile": profile, "study": study, "summary": summary}[args.mode](args)
 
 

@@ -36,7 +36,7 @@ Run (serial; ``OMP_NUM_THREADS=1``):
   to ``U_MM`` mm on every level, the force at every step, the negative pivots and the
   change from level to level (``docs/shell_fe_snap.md``, "Twelfth round").
 * ``PYTHONPATH=. python benchmarks/bench_shell_snap.py snap [graded] [h_mm] [N lam L0 ...] [--out
-  DIR] [--checkpoint-dir DIR] [--stroke-factor F] [--max-switches M] [--max-steps S]
+  DIR | --store] [--checkpoint-dir DIR] [--stroke-factor F] [--max-switches M] [--max-steps S]
   [--vertex-size MM] [--grading G] [--across K] [--strip-end MM] [--strip-along MM]
   [--strip-end-size MM] [--drilling D] [--drilling-length KIND] [--progress]`` (``graded``: the
   meshes graded to
@@ -53,7 +53,9 @@ Run (serial; ``OMP_NUM_THREADS=1``):
   steps, the snap's default arc-length options with at most ``S`` steps, ``allow_partial``); one
   line per state and per branch switch; the run time of the FE path as a ratio to the 10-minute
   aim and the peak memory (``ru_maxrss``) as a ratio to 8 GB.  ``--out DIR``: the path as one JSON
-  file per design (the stored paths of the report, ``benchmarks/results/kresling_snap``,
+  file per design, checked against the schema the report reads it with
+  (:func:`comparison.data.schema.load_snap_path`); ``--store``: into the stored paths of the
+  report, ``comparison.studies.fe_snap_paths.STORE_DIR`` (``comparison/data/kresling_snap/``,
   :mod:`comparison.studies.fe_snap_paths`); ``--checkpoint-dir DIR``: a checkpoint per design
   there (an interrupted run resumes, also under ``mpiexec``, with any number of ranks); under
   ``mpiexec -n 2`` the same, rank 0 printing, the memory summed over the ranks.  ``--progress``:
@@ -68,9 +70,10 @@ import resource
 import sys
 import time
 from dataclasses import dataclass
-from typing import NamedTuple
 
 import dolfinx_solver  # noqa: F401
+
+from comparison.extrapolation import extrapolate
 
 #: Radius of every design [mm] (the ``kresling`` default).
 R_MM = 30.0
@@ -270,8 +273,9 @@ def fsnap_study(
 
 
 def _print_extrapolation(levels) -> None:
-    """The :func:`extrapolate` estimates of ``[(strip_along, F_snap), ...]`` and each
-    level's error against them (nothing with fewer than three levels)."""
+    """The :func:`comparison.extrapolation.extrapolate` estimates of ``[(strip_along,
+    F_snap), ...]`` and each level's error against them (nothing with fewer than three
+    levels)."""
     if len(levels) < 3:
         return
     est = extrapolate(levels)
@@ -456,57 +460,20 @@ def _arc_length_level(d, stroke_factor: float, lead: str, **mesh) -> float:
     return r.F_snap
 
 
-class Extrapolation(NamedTuple):
-    """Estimates of the mesh limit of F_snap [N] over levels of ``strip_along``."""
-
-    order_three: float  # the order through the three finest (NaN where none fits)
-    fitted_three: float
-    linear: float  # p = 1 through the two finest
-    order_all: float  # least squares F_inf + C s^p over all levels, p in [0.3, 4]
-    fitted_all: float
-    rms_all: float
-
-
-def extrapolate(levels) -> Extrapolation:
-    """The :class:`Extrapolation` of F_snap levels ``[(strip_along, F_snap), ...]``: the
-    order ``p`` of ``F = F_inf + C s^p`` through the three finest and its ``F_inf`` (NaN
-    when the differences do not shrink as any ``p`` in [0.05, 6] needs), the ``p = 1``
-    extrapolation of the two finest, and a least-squares fit of all levels."""
-    import numpy as np
-    from scipy.optimize import brentq, least_squares
-
-    (s1, f1), (s2, f2), (s3, f3) = sorted(levels, reverse=True)[-3:]
-
-    def ratio(p):
-        return (s1**p - s2**p) / (s2**p - s3**p) - (f1 - f2) / (f2 - f3)
-
-    p = fitted = float("nan")
-    if ratio(0.05) * ratio(6.0) < 0:
-        p = brentq(ratio, 0.05, 6.0)
-        fitted = f3 - (f2 - f3) / (s2**p - s3**p) * s3**p
-    linear = f3 - (f2 - f3) / (s2 / s3 - 1.0)
-    s = np.array([lv[0] for lv in levels], dtype=float)
-    f = np.array([lv[1] for lv in levels], dtype=float)
-    fit = least_squares(
-        lambda q: q[0] + q[1] * s ** q[2] - f,
-        [f3, (f.max() - f3) / s.max(), 1.0],
-        bounds=([-np.inf, -np.inf, 0.3], [np.inf, np.inf, 4.0]),
-    )
-    rms = float(np.sqrt(np.mean(fit.fun**2)))
-    return Extrapolation(p, fitted, linear, float(fit.x[2]), float(fit.x[0]), rms)
-
-
 def _store(out, name, design, r, N, lam, L0, stroke_factor, wall, peak, limits) -> None:
     """The path as one JSON file ``out/name.json`` (``comparison.studies.fe_snap_paths``),
     with the run's ``limits`` (``max_switches``, ``max_steps``, which a recomputation
     needs to follow the same path as far, and the mesh keys of
-    ``fe_snap_paths.MESH_KEYS``)."""
+    ``fe_snap_paths.MESH_KEYS``), read back through the report's schema check
+    (:func:`comparison.data.schema.load_snap_path`: a file the report would refuse fails
+    here, naming it)."""
     import json
     import os
     import pathlib
 
     from mpi4py import MPI
 
+    from comparison.data.schema import load_snap_path
     from comparison.payloads import fe_snap_payload
 
     payload = fe_snap_payload(r)
@@ -528,7 +495,9 @@ def _store(out, name, design, r, N, lam, L0, stroke_factor, wall, peak, limits) 
     if MPI.COMM_WORLD.rank == 0:
         folder = pathlib.Path(out)
         folder.mkdir(parents=True, exist_ok=True)
-        (folder / f"{name}.json").write_text(json.dumps(payload) + "\n")
+        path = folder / f"{name}.json"
+        path.write_text(json.dumps(payload) + "\n")
+        load_snap_path(path)
 
 
 def _pop_flags(args: list, names) -> dict:
@@ -546,7 +515,8 @@ def main() -> None:
     argv = sys.argv[1:]
     if not argv or argv[0] not in ("roof", "snap", "fsnap"):
         raise SystemExit(
-            "usage: bench_shell_snap.py roof [n ...] | snap [h_mm] [N lam L0 ...] | "
+            "usage: bench_shell_snap.py roof [n ...] | snap [h_mm] [N lam L0 ...] "
+            "[--out DIR | --store] | "
             "fsnap [--design N lam L0] [--stroke-factor F] [--vertex-size MM] [strip_along_mm ...]"
         )
     if argv[0] == "roof":
@@ -601,7 +571,8 @@ def main() -> None:
         return
     graded = "graded" in argv
     progress = "--progress" in argv
-    argv = [a for a in argv if a not in ("graded", "--progress")]
+    store = "--store" in argv
+    argv = [a for a in argv if a not in ("graded", "--progress", "--store")]
     options = _pop_flags(argv, ("--out", "--checkpoint-dir", "--stroke-factor", "--max-switches",
                                 "--max-steps", "--grading", "--vertex-size", "--across",
                                 "--strip-end", "--strip-along", "--strip-end-size",
@@ -624,7 +595,7 @@ def main() -> None:
         vertex_size=vertex if graded else None,
         grading=float(options.get("--grading", 0.5)),
         stroke_factor=float(options.get("--stroke-factor", 1.1)),
-        out=options.get("--out"),
+        out=_out_dir(options, store),
         checkpoint_dir=options.get("--checkpoint-dir"),
         max_switches=int(options.get("--max-switches", 40)),
         max_steps=int(options.get("--max-steps", 400)),
@@ -635,6 +606,19 @@ def main() -> None:
         strip_end_size=_float_or_none(options, "--strip-end-size", 1e-3),
         options=_drilling_options(options),
     )
+
+
+def _out_dir(options: dict, store: bool):
+    """The directory of the stored paths: ``--out DIR``, or with ``--store`` the report's
+    (``comparison.studies.fe_snap_paths.STORE_DIR``, ``comparison/data/kresling_snap/``);
+    None: none written."""
+    if not store:
+        return options.get("--out")
+    if "--out" in options:
+        raise SystemExit("bench_shell_snap.py snap: --out DIR or --store, not both")
+    from comparison.studies.fe_snap_paths import STORE_DIR
+
+    return str(STORE_DIR)
 
 
 def _drilling_options(flags: dict):

@@ -40,14 +40,13 @@ def table(title, runs, converged=None):
         )
 
 
-def richardson3(values):
-    """Limit from three values on meshes halved each time (``nan`` if not monotone)."""
-    f1, f2, f3 = values
-    d1, d2 = f2 - f1, f3 - f2
-    if d1 == 0 or d2 / d1 <= 0 or abs(d2) >= abs(d1):
-        return math.nan
-    p = math.log(d1 / d2) / math.log(2.0)
-    return f3 + d2 / (2.0**p - 1.0)
+def richardson3(runs, ns):
+    """Limit of the three finest ``runs`` (meshes ``n x n`` of ``ns``, halved each time;
+    :func:`shell_fe.kresling_bend.richardson`), ``nan`` if not monotone."""
+    from shell_fe.kresling_bend import richardson
+
+    r = richardson([run.value for run in runs[-3:]], [1.0 / n for n in ns[-3:]])
+    return r.extrapolated if math.isfinite(r.order) else math.nan
 
 
 def timing() -> None:
@@ -90,7 +89,7 @@ def main(argv=None) -> None:
     for t in (0.04, 0.01):
         ns = (4, 8, 16, 32, 64, 128)[:cut]
         runs = [pinched_hemisphere(n, t, opts) for n in ns]
-        lim = richardson3([r.value for r in runs[-3:]])
+        lim = richardson3(runs, ns)
         table(
             f"Pinched hemisphere, R/t = {10 / t:.0f} (Richardson limit of the 3 finest {lim:.6g})",
             runs,

@@ -1,7 +1,10 @@
 """The allowed import directions of ``docs/STANDARDS.md``, checked on the source with ``ast``.
 
 Every ``import`` statement of the four packages is read, at any depth (imports inside
-functions count too), and resolved to an absolute module name.
+functions count too), and resolved to an absolute module name.  Besides the directions between
+packages: the layers inside ``shell_fe`` (:data:`SHELL_FE_LAYERS`) and no import of another
+module's private names (:func:`_private_imports`).  Today's exceptions are listed by name
+(:data:`KNOWN_BACKWARD`, :data:`KNOWN_PRIVATE`); the lists may only shrink.
 """
 
 from __future__ import annotations
@@ -55,6 +58,70 @@ COMMAND_HELPERS = {
     "comparison.commands._grid_args",
     "comparison.commands._sweep_run",
 }
+#: The layers inside ``shell_fe``, lowest first: a module imports only modules of its own or a
+#: lower layer (the package's ``__init__``, the public face, is the top).
+SHELL_FE_LAYERS = (
+    # plain inputs and environment: conditions, options, materials, sections, meshes
+    ("inputs", {"availability", "jit", "material", "membrane", "mesh", "nonlinear_spec", "spec"}),
+    # the element: local frames, the energy forms and the nonlinear kinematics (UFL)
+    ("element", {"frames", "forms", "nonlinear_kinematics"}),
+    # the direct solve (LU/LDL^T, backward error) and SolverError
+    ("linear algebra", {"solve"}),
+    ("linear model", {"model"}),
+    ("nonlinear model", {"nonlinear"}),
+    # arc length, leaving an unstable equilibrium, checkpoints of the snap path
+    ("path following", {"path_following", "branch_switching", "snap_checkpoint"}),
+    ("verification", {"verification", "verification_nl", "verification_snap"}),
+    (
+        "Kresling scenes",
+        {
+            "kresling_sections",
+            "specimen",
+            "kresling_scene",
+            "kresling_bend",
+            "kresling_bend_nl",
+            "kresling_snap_nl",
+        },
+    ),
+    ("package", {"__init__"}),
+)
+SHELL_FE_LAYER = {m: i for i, (_, modules) in enumerate(SHELL_FE_LAYERS) for m in modules}
+#: Today's imports of a higher ``shell_fe`` layer, ``"importer -> imported"``.  This set may
+#: only shrink: remove an entry when its import goes (the tests fail on an entry no longer
+#: needed), never add one.  Both go when ``ShellOptions`` moves from ``model`` to a module of
+#: the inputs layer.
+KNOWN_BACKWARD = {
+    # the element kinematics import the linear driver's module for ShellOptions
+    "shell_fe.nonlinear_kinematics -> shell_fe.model",
+    # model imports solve (direct_solve, SolverError), solve imports model back for the
+    # annotation ShellOptions (under TYPE_CHECKING)
+    "shell_fe.solve -> shell_fe.model",
+}
+#: Subpackages that are one module split into files (``bar_hinge/arm.py``, ``solvers.py`` and
+#: ``_compiled.py`` before): their modules share the subpackage's private names.  Anywhere
+#: else a private name belongs to its module.
+SPLIT_MODULES = {"bar_hinge.arm", "bar_hinge.solvers", "bar_hinge._compiled"}
+#: Today's imports of another module's private names, ``"importer -> module.name"``.  This
+#: set may only shrink: remove an entry when its import goes (the tests fail on an entry no
+#: longer needed), never add one; a name another module needs is made public.
+KNOWN_PRIVATE = {
+    "bar_hinge.bend -> bar_hinge.structure._compiled_module",
+    "bar_hinge.prestress -> bar_hinge.bend._first_unstable_state",
+    "bar_hinge.prestress -> bar_hinge.snap._follow_stroke",
+    "bar_hinge.solvers.lapack -> bar_hinge.structure._compiled_module",
+    "bar_hinge.solvers.system -> bar_hinge.structure._compiled_module",
+    "bar_hinge.structure -> bar_hinge.elements._bar_force_stiffness",
+    "bar_hinge.structure -> bar_hinge.elements._hinge_force_stiffness",
+    "shell_fe.branch_switching -> shell_fe.nonlinear._StepFailure",
+    # the scene modules share each other's privates
+    "shell_fe.kresling_snap_nl -> shell_fe.kresling_bend_nl._write_shapes",
+    "shell_fe.kresling_snap_nl -> shell_fe.kresling_scene._EMPTY_MEMBRANE",
+    # the nonlinear shell reuses the linear model's assembly helpers
+    "shell_fe.nonlinear -> shell_fe.model._add_point_loads",
+    "shell_fe.nonlinear -> shell_fe.model._entities",
+    "shell_fe.nonlinear -> shell_fe.model._global_count",
+    "shell_fe.nonlinear -> shell_fe.model._nodal_value",
+}
 
 
 def _module_name(path: Path) -> str:
@@ -64,23 +131,31 @@ def _module_name(path: Path) -> str:
     return ".".join(parts)
 
 
+def _package_of(path: Path) -> str:
+    name = _module_name(path)
+    return name if path.name == "__init__.py" else name.rpartition(".")[0]
+
+
+def _from_module(node: ast.ImportFrom, package: str) -> str:
+    """The absolute module of ``from ... import`` in ``package``."""
+    if not node.level:
+        return node.module or ""
+    base = package.split(".")
+    base = base[: len(base) - node.level + 1]
+    return ".".join([*base, node.module] if node.module else base)
+
+
 def _imports(path: Path, source: str | None = None) -> list[tuple[int, str]]:
     """(line, absolute module) of every import in ``path`` (its text ``source``, default
     the file's)."""
-    name = _module_name(path)
-    package = name if path.name == "__init__.py" else name.rpartition(".")[0]
+    package = _package_of(path)
     text = path.read_text() if source is None else source
     found = []
     for node in ast.walk(ast.parse(text, str(path))):
         if isinstance(node, ast.Import):
             found += [(node.lineno, alias.name) for alias in node.names]
         elif isinstance(node, ast.ImportFrom):
-            if node.level:
-                base = package.split(".")
-                base = base[: len(base) - node.level + 1]
-                target = ".".join([*base, node.module] if node.module else base)
-            else:
-                target = node.module or ""
+            target = _from_module(node, package)
             if node.module is None or node.level:
                 found += [(node.lineno, f"{target}.{alias.name}") for alias in node.names]
             else:
@@ -90,6 +165,118 @@ def _imports(path: Path, source: str | None = None) -> list[tuple[int, str]]:
 
 def _sources() -> list[Path]:
     return sorted(p for pkg in PACKAGES for p in (ROOT / pkg).rglob("*.py"))
+
+
+#: Every module and package of the four packages.
+MODULES = {_module_name(p) for p in _sources()}
+
+
+def _shell_fe_unit(target: str) -> str:
+    """The ``shell_fe`` module (a key of :data:`SHELL_FE_LAYER`) that ``target`` is in."""
+    parts = target.split(".")
+    return parts[1] if len(parts) > 1 and parts[1] in SHELL_FE_LAYER else "__init__"
+
+
+def _backward_imports(path: Path, source: str | None = None) -> list[tuple[int, str]]:
+    """(line, ``"importer -> imported"``) of every import of a higher ``shell_fe`` layer in
+    ``path`` (its text ``source``, default the file's); none outside ``shell_fe``."""
+    module = _module_name(path)
+    if module.split(".")[0] != "shell_fe":
+        return []
+    layer = SHELL_FE_LAYER[_shell_fe_unit(module)]
+    found = []
+    for line, target in _imports(path, source):
+        if target.split(".")[0] == "shell_fe":
+            unit = _shell_fe_unit(target)
+            if SHELL_FE_LAYER[unit] > layer:
+                imported = "shell_fe" if unit == "__init__" else f"shell_fe.{unit}"
+                found.append((line, f"{module} -> {imported}"))
+    return found
+
+
+def _is_private(name: str) -> bool:
+    return name.startswith("_") and not (name.startswith("__") and name.endswith("__"))
+
+
+def _private_uses(path: Path, source: str | None = None) -> list[tuple[int, str, str]]:
+    """(line, module, name) of every name taken from a project module in ``path`` (its text
+    ``source``, default the file's) that is private or whose module path has a private
+    part: ``from module import name`` and ``module.name`` on an imported module.  ``name``
+    is empty for the import of a module itself (``import a._b``, ``from a import _b``)."""
+    package = _package_of(path)
+    text = path.read_text() if source is None else source
+    tree = ast.parse(text, str(path))
+    found = []
+    bound = {}  # a local name -> the project module it is bound to by an import
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            for alias in node.names:
+                if alias.name.split(".")[0] in PACKAGES:
+                    local = alias.asname or alias.name.split(".")[0]
+                    bound[local] = alias.name if alias.asname else local
+                    found.append((node.lineno, alias.name, ""))
+        elif isinstance(node, ast.ImportFrom):
+            module = _from_module(node, package)
+            if module.split(".")[0] not in PACKAGES:
+                continue
+            for alias in node.names:
+                if f"{module}.{alias.name}" in MODULES:
+                    bound[alias.asname or alias.name] = f"{module}.{alias.name}"
+                    found.append((node.lineno, f"{module}.{alias.name}", ""))
+                else:
+                    found.append((node.lineno, module, alias.name))
+    for node in ast.walk(tree):
+        if not (isinstance(node, ast.Attribute) and _is_private(node.attr)):
+            continue
+        chain, value = [], node
+        while isinstance(value, ast.Attribute):
+            chain.append(value.attr)
+            value = value.value
+        if not (isinstance(value, ast.Name) and value.id in bound):
+            continue
+        module = bound[value.id]
+        for attr in reversed(chain):
+            if f"{module}.{attr}" not in MODULES:
+                found.append((node.lineno, module, attr))
+                break
+            module = f"{module}.{attr}"
+    return [(line, m, n) for line, m, n in found if _is_private(n) or _private_part(m)]
+
+
+def _private_part(module: str) -> str | None:
+    """The package that a private module (or a module inside one) of ``module`` belongs to:
+    ``bar_hinge`` for ``bar_hinge._compiled.jit``; None for a public module."""
+    parts = module.split(".")
+    for i, part in enumerate(parts[1:], start=1):
+        if _is_private(part):
+            return ".".join(parts[:i])
+    return None
+
+
+def _inside(module: str, package: str) -> bool:
+    return module == package or module.startswith(package + ".")
+
+
+def _private_imports(path: Path, source: str | None = None) -> list[tuple[int, str, str]]:
+    """(line, key, reason) of every use of another module's private names in ``path`` (its
+    text ``source``, default the file's).  The key is ``"importer -> module.name"``."""
+    importer = _module_name(path)
+    found = []
+    for line, module, name in _private_uses(path, source):
+        scope = _private_part(module)
+        if scope is not None and not _inside(importer, scope):
+            found.append(
+                (line, f"{importer} -> {module}", f"a private module of {scope} outside {scope}")
+            )
+        if not name or not _is_private(name) or module == importer:
+            continue
+        if path.name == "__init__.py" and _inside(module, importer):
+            continue  # a package re-exports its own modules' names
+        split = [s for s in SPLIT_MODULES if _inside(module, s)]
+        if split and _inside(importer, split[0]):
+            continue  # the modules of a split module share its private names
+        found.append((line, f"{importer} -> {module}.{name}", "a private name of another module"))
+    return found
 
 
 def _violations(path: Path, source: str | None = None) -> list[str]:
@@ -134,6 +321,12 @@ def _violations(path: Path, source: str | None = None) -> list[str]:
             and top not in OPTIONAL.get(module, ())
         ):
             out.append(f"{where}: {owner} may not import the third-party package {top}")
+    for line, key in _backward_imports(path, source):
+        if key not in KNOWN_BACKWARD:
+            out.append(f"{path.relative_to(ROOT)}:{line} {key}: imports a higher shell_fe layer")
+    for line, key, reason in _private_imports(path, source):
+        if key not in KNOWN_PRIVATE:
+            out.append(f"{path.relative_to(ROOT)}:{line} {key}: {reason}")
     return out
 
 
@@ -162,3 +355,63 @@ def test_the_checker_finds_a_violation():
 @pytest.mark.parametrize("path", _sources(), ids=lambda p: str(p.relative_to(ROOT)))
 def test_imports_point_one_way(path):
     assert _violations(path) == []
+
+
+def test_every_shell_fe_module_has_one_layer():
+    modules = sorted(p.stem for p in (ROOT / "shell_fe").glob("*.py"))
+    listed = [m for _, layer in SHELL_FE_LAYERS for m in layer]
+    assert sorted(listed) == modules
+
+
+def test_the_checker_finds_a_backward_shell_fe_import():
+    forms = ROOT / "shell_fe" / "forms.py"
+    assert _violations(forms, "from .material import ShellMaterial\n") == []
+    found = _violations(forms, "from .nonlinear import NonlinearShell\nimport shell_fe\n")
+    assert len(found) == 2
+    assert "shell_fe.forms -> shell_fe.nonlinear" in found[0]
+    assert "shell_fe.forms -> shell_fe:" in found[1]
+
+
+def test_the_checker_finds_a_private_import():
+    found = _violations(ROOT / "shell_fe" / "kresling_bend.py", "from .model import _entities\n")
+    assert len(found) == 1
+    assert "shell_fe.kresling_bend -> shell_fe.model._entities" in found[0]
+    source = (
+        "from shell_fe.model import ShellOptions\n"
+        "import shell_fe.model as m\n"
+        "m._global_count(None)\n"
+        "from bar_hinge import _quadrature\n"
+        "from bar_hinge.solvers import _System\n"
+        "import comparison._io\n"
+    )
+    found = _violations(ROOT / "comparison" / "figures.py", source)
+    assert len(found) == 3, found
+    assert "bar_hinge._quadrature: a private module of bar_hinge" in found[0]
+    assert "bar_hinge.solvers._System" in found[1]
+    assert "shell_fe.model._global_count" in found[2]
+
+
+def test_private_names_allowed_inside_a_split_module_and_a_package_init():
+    mgdc = ROOT / "bar_hinge" / "solvers" / "mgdc.py"
+    assert _violations(mgdc, "from .residual import _norm\n") == []
+    init = ROOT / "bar_hinge" / "solvers" / "__init__.py"
+    assert _violations(init, "from .system import _System as _System\n") == []
+    assert _violations(ROOT / "bar_hinge" / "bend.py", "from ._quadrature import simpson\n") == []
+    found = _violations(ROOT / "bar_hinge" / "bend.py", "from .solvers.system import _System\n")
+    assert len(found) == 1
+    assert "bar_hinge.bend -> bar_hinge.solvers.system._System" in found[0]
+
+
+def test_split_modules_are_packages():
+    for package in SPLIT_MODULES:
+        assert (ROOT / package.replace(".", "/") / "__init__.py").is_file(), package
+
+
+def test_known_backward_imports_are_still_needed():
+    found = {key for path in _sources() for _, key in _backward_imports(path)}
+    assert sorted(KNOWN_BACKWARD - found) == [], "no longer needed: remove from KNOWN_BACKWARD"
+
+
+def test_known_private_imports_are_still_needed():
+    found = {key for path in _sources() for _, key, _ in _private_imports(path)}
+    assert sorted(KNOWN_PRIVATE - found) == [], "no longer needed: remove from KNOWN_PRIVATE"

@@ -3,9 +3,12 @@ path applies to the model a report runs.
 
 A whole FE snap path with branch switching takes minutes (graded h = 48 mm: 0.3-11
 minutes on one core), too long for a report; ``python benchmarks/bench_shell_snap.py snap
-graded 48 N lam L0 --out DIR`` runs one and writes it as one JSON file into
+graded 48 N lam L0 --store`` runs one and writes it as one JSON file into
 :data:`STORE_DIR` (the ``kresling snap --model shell-fe --json`` payload plus the design,
-the mesh, the drilling penalty and the energies).  The report shows a stored path only
+the mesh, the drilling penalty and the energies; package data, :mod:`comparison.data`).
+Every file is checked against its schema when it is read
+(:func:`comparison.data.schema.load_snap_path`: a bad file is refused with a one-line
+``ValueError`` naming it and what is wrong).  The report shows a stored path only
 where its own short FE run of the same scene, the first phase and the first arc-length
 step (:func:`prefix_run`: the same code, mesh and options give the same states), equals
 the stored path's first states to :data:`SAME_RUN_RTOL`; elsewhere it says the stored path
@@ -14,9 +17,11 @@ does not apply.
 
 from __future__ import annotations
 
-import json
 import pathlib
 from collections.abc import Mapping
+
+from ..data import SNAP_PATHS_DIR
+from ..data.schema import load_snap_path
 
 __all__ = [
     "PREFIX_ARC_STEPS",
@@ -31,8 +36,9 @@ __all__ = [
     "whole_path_kwargs",
 ]
 
-#: The JSON files of the stored paths behind the tables of ``docs/shell_fe_snap.md``.
-STORE_DIR = pathlib.Path(__file__).resolve().parents[2] / "benchmarks" / "results" / "kresling_snap"
+#: The JSON files of the stored paths behind the tables of ``docs/shell_fe_snap.md``
+#: (``comparison/data/kresling_snap/``; ``bench_shell_snap.py snap --store`` writes here).
+STORE_DIR = SNAP_PATHS_DIR
 
 #: Largest relative difference of a force of the prefix run from the stored path for which
 #: the stored path counts as computed with the model of the run (both are deterministic:
@@ -57,17 +63,18 @@ LEGACY_DRILLING = {"drilling_factor": 1.0, "drilling_length": "diameter"}
 
 def stored_paths(directory: pathlib.Path | None = None) -> dict:
     """The stored paths, ``(N, lam, L0 mm, mesh) -> payload``; an empty dict when the
-    directory is absent (an installation without the repository's ``benchmarks/``).
-    ``mesh`` is the file name's part after the design, ``N8_lam0.8_L0_30mm_<mesh>.json``
-    (``bench_shell_snap.py snap`` names it: ``h48g`` is h = 48 mm graded to the ring
-    vertices, ``_a4_e0.5_s16_es0.5`` four elements across a strip, strip ends of 0.5 mm,
-    ``strip_along`` 16 mm, ends' elements of 0.5 mm)."""
+    directory is absent.  ``mesh`` is the file name's part after the design,
+    ``N8_lam0.8_L0_30mm_<mesh>.json`` (``bench_shell_snap.py snap`` names it: ``h48g`` is
+    h = 48 mm graded to the ring vertices, ``_a4_e0.5_s16_es0.5`` four elements across a
+    strip, strip ends of 0.5 mm, ``strip_along`` 16 mm, ends' elements of 0.5 mm).  Each
+    file is checked (:func:`comparison.data.schema.load_snap_path`); the first that fails
+    raises its one-line ``ValueError``."""
     directory = STORE_DIR if directory is None else directory
     out = {}
     if not directory.is_dir():
         return out
     for path in sorted(directory.glob("*.json")):
-        d = json.loads(path.read_text())
+        d = load_snap_path(path)
         g = d["design"]
         mesh = path.stem.split("mm_", 1)[1]
         out[(int(g["N"]), float(g["lam"]), float(g["L0_mm"]), mesh)] = d

@@ -3,8 +3,11 @@ convergence of the nonlinear K_B"): its estimate of the converged K_B and of the
 discretization error, and the check that it applies to the model a report runs.
 
 The study's FE runs are too long for a report (about 1.4-1.8M DOFs at 16 elements across a
-half strip; 1-4 minutes each); ``benchmarks/bench_shell_kresling_nl.py study`` runs them and
-writes one JSON line per case into :data:`STUDY_DIR`.  A report shows the stored estimate
+half strip; 1-4 minutes each); ``benchmarks/bench_shell_kresling_nl.py study --store NAME``
+runs them and writes one JSON line per case into :data:`STUDY_DIR` (package data,
+:mod:`comparison.data`), every line checked against its schema when it is read
+(:func:`comparison.data.schema.load_study_records`: a bad line is refused with a one-line
+``ValueError`` naming the file, the line and what is wrong).  A report shows the stored estimate
 only where the study's coarse-mesh linear and nonlinear K_B equal the report's own
 coarse-mesh runs (:data:`SAME_RUN_RTOL`), i.e. where the study was made with the model
 and the mesh the report runs; elsewhere it says the study does not apply.
@@ -12,14 +15,16 @@ and the mesh the report runs; elsewhere it says the study does not apply.
 
 from __future__ import annotations
 
-import json
 import pathlib
 from collections.abc import Iterable, Mapping
 
-#: The JSON-lines files of the study behind the table of ``docs/shell_fe.md``.
-STUDY_DIR = (
-    pathlib.Path(__file__).resolve().parents[2] / "benchmarks" / "results" / "kresling_nl_study"
-)
+from ..data import NL_STUDY_DIR
+from ..data.schema import LEGACY_ACROSS_COUNTS, load_study_records
+
+#: The JSON-lines files of the study behind the table of ``docs/shell_fe.md``
+#: (``comparison/data/kresling_nl_study/``; ``bench_shell_kresling_nl.py study --store NAME``
+#: writes here).
+STUDY_DIR = NL_STUDY_DIR
 
 #: Largest relative difference of a coarse-mesh K_B between the study and a report's own
 #: run for which the study counts as made with the same model (both runs are
@@ -46,7 +51,7 @@ def estimate(case: dict, nl1: dict | None = None, nl2: dict | None = None) -> di
     from shell_fe.kresling_bend import MESH_LEVELS, richardson
 
     along_sizes = [a for _, a in case.get("along_levels", [lv[:2] for lv in MESH_LEVELS["full"]])]
-    counts = case.get("across_counts", [1, 2, 4, 8])
+    counts = case.get("across_counts", list(LEGACY_ACROSS_COUNTS))
     along = richardson([r[0] for r in case["along"]][-3:], along_sizes[-3:])
     a = [r[0] for r in case["across"]]
     across = richardson(a[-3:], [1 / n for n in counts[-3:]])
@@ -109,13 +114,12 @@ def estimate(case: dict, nl1: dict | None = None, nl2: dict | None = None) -> di
 
 def read_study(files) -> dict:
     """``(design, state) -> {"lin": line with the mesh sequences, "nl1", "nl2"}``; of
-    several lines with sequences the one with the most runs (the last of equals) wins."""
+    several lines with sequences the one with the most runs (the last of equals) wins.
+    Every line is checked (:func:`comparison.data.schema.load_study_records`); the first
+    that fails raises its one-line ``ValueError``."""
     cases: dict = {}
     for path in files:
-        for line in pathlib.Path(path).read_text().splitlines():
-            if not line.startswith("{"):
-                continue
-            d = json.loads(line)
+        for d in load_study_records(pathlib.Path(path)):
             c = cases.setdefault((tuple(d["design"]), d["state"]), {})
             for key in ("nl1", "nl2"):
                 if key in d:
@@ -130,8 +134,7 @@ def read_study(files) -> dict:
 def stored_study(directory: pathlib.Path | None = None) -> dict:
     """The stored cases, ``(design (N, lam, L0 mm), state) -> estimate`` (:func:`estimate`,
     with ``"K_lin_coarse"`` and ``"K_NL_coarse"`` of the study's coarse mesh); an empty
-    dict when the directory is absent (an installation without the repository's
-    ``benchmarks/``)."""
+    dict when the directory is absent."""
     directory = STUDY_DIR if directory is None else directory
     files = sorted(directory.glob("*.jsonl")) if directory.is_dir() else []
     out = {}

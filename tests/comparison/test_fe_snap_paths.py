@@ -29,9 +29,11 @@ def _payload(u, F, **extra) -> dict:
 
 
 def test_stored_paths_reads_a_folder(tmp_path):
+    # a shipped path (the files are checked against their schema when read), F_snap_N changed
+    shipped = json.loads((STORE_DIR / "N8_lam0.8_L0_30mm_h48g.json").read_text())
     for mesh in ("h48g", "h48g_a4_e0.5_s16_es0.5"):
         path = tmp_path / f"N8_lam0.8_L0_30mm_{mesh}.json"
-        path.write_text(json.dumps(_payload([0, 1], [0, 2], F_snap_N=len(mesh))))
+        path.write_text(json.dumps({**shipped, "F_snap_N": len(mesh)}))
     got = stored_paths(tmp_path)
     assert sorted(got) == [(8, 0.8, 30.0, "h48g"), (8, 0.8, 30.0, "h48g_a4_e0.5_s16_es0.5")]
     assert got[(8, 0.8, 30.0, "h48g")]["F_snap_N"] == 4

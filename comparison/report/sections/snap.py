@@ -7,11 +7,14 @@ minutes each serial on the graded h = 48 mm mesh, 10 minutes on two ranks on the
 mesh of (8, 0.8, 30)) are the stored ones of :mod:`comparison.studies.fe_snap_paths`,
 each shown only where the report's own short FE run of its scene (the displacement phase
 and one arc-length step) equals the stored path's first states.  ``kresling report --with
-fe-snap`` computes the whole FE paths instead (cached).
+fe-snap`` computes the whole FE paths instead (cached).  A stored file that fails its
+schema check (:mod:`comparison.data.schema`) fails the item "stored FE snap paths" (listed
+with its reason among the report's failed items); the bar-hinge part is still shown.
 """
 
 from __future__ import annotations
 
+from ..._failures import is_item_failure, reason
 from ..config import ReportConfig
 from ..context import Context, Section
 from ..page import html_table
@@ -105,6 +108,24 @@ def _curve_rows(label: str, mesh_name: str, shown: dict, b: dict) -> list[dict]:
     ]
 
 
+#: The item of the section that reads the stored FE paths (in the failed items' list).
+STORED_ITEM = "stored FE snap paths"
+
+
+def _stored_paths(read, failures: list[dict]) -> dict:
+    """The stored FE paths (``read()``: ``fe_snap_paths.stored_paths``).  Where a stored
+    file cannot be read (refused by its schema check: a one-line ``ValueError`` naming the
+    file) this item fails alone: listed in ``failures`` as :data:`STORED_ITEM` with its
+    reason, and no stored path is shown (the bar-hinge part of the section is)."""
+    try:
+        return read()
+    except Exception as exc:
+        if not is_item_failure(exc):
+            raise
+        failures.append({"item": STORED_ITEM, "reason": reason(exc)})
+        return {}
+
+
 def build(ctx: Context) -> Section | None:
     """The snap section (``None`` without the FE or in the quick report)."""
     from bar_hinge.design import KreslingDesign
@@ -124,7 +145,9 @@ def build(ctx: Context) -> Section | None:
     whole = cfg.runs("fe-snap")
     bh = ctx.cache.get({"what": "snap_bar_hinge", "designs": DESIGNS}, _bar_hinge)
     ctx.step("bar-hinge snap")
-    stored = stored_paths()
+    failures = []
+    stored = _stored_paths(stored_paths, failures)
+    missing = "not read: a stored file failed its check" if failures else "none"
     summary, checks, panels, curves = [], [], [], []
     for (N, lam, L0), b in zip(DESIGNS, bh, strict=True):
         label = f"({N}, {lam:g}, {L0:g})"
@@ -148,7 +171,7 @@ def build(ctx: Context) -> Section | None:
             if s is None:
                 if mesh == FE_MESHES[0][0]:
                     checks.append({"design": label, "mesh": mesh_name,
-                                   "stored FE path": "none", "shown": False})  # fmt: skip
+                                   "stored FE path": missing, "shown": False})  # fmt: skip
                 ctx.step(f"FE snap {label}, {mesh_name}: no stored path")
                 continue
             design = KreslingDesign.from_mm(N, 30.0, L0, lam)
@@ -183,7 +206,7 @@ def build(ctx: Context) -> Section | None:
             panel["shell_fe"].append({**shown, "mesh": mesh_name})
             curves += _curve_rows(label, mesh_name, shown, b)
     img = figures.fe_snap_figure(panels, ctx.fig_dir / "snap_fe_bar_hinge.png")
-    sec = Section(KEY, TITLE)
+    sec = Section(KEY, TITLE, failures=failures)
     sec.html += [
         "<p>Axial compression of one module from state (1), R = 30 mm: bottom polygon "
         "clamped, top polygon held in x and y and moved axially. Bar-hinge: modified "
@@ -209,7 +232,7 @@ def build(ctx: Context) -> Section | None:
         f'<img src="{img}" alt="force against shortening, shell FE and bar-hinge">',
         "<h3>Stored FE paths: the check that they apply</h3>",
         "<p>The whole FE paths take minutes each; they are the stored ones "
-        "(<code>benchmarks/results/kresling_snap/</code>), shown where this report's own "
+        "(<code>comparison/data/kresling_snap/</code>), shown where this report's own "
         "run of their first states (the displacement phase and one arc-length step on "
         "the same mesh) equals them to 1e-6.</p>",
         html_table(checks),

@@ -7,6 +7,7 @@ import html
 
 from bar_hinge.design import TABLE_DESIGNS
 
+from ..._failures import is_item_failure, reason
 from ...studies.fe_bend import level_size
 from ...studies.nl_mesh_study import SAME_RUN_RTOL
 from ...studies.table import design_label, table_study
@@ -146,6 +147,29 @@ def _coarse_runs(fe_runs: dict) -> dict:
     return out
 
 
+#: The item of the Table that shows the stored mesh study (in the failed items' list).
+STUDY_ITEM = "stored nonlinear FE mesh study"
+
+
+def _converged(fe_runs: dict, failures: list[dict]) -> tuple[list[dict], str]:
+    """The rows of the stored mesh study checked against this report's coarse-mesh runs
+    (:func:`comparison.studies.nl_mesh_study.study_rows`) and their table.  A study that
+    cannot be read (a stored line refused by its schema check, one-line ``ValueError``
+    naming the file) fails this item alone: listed in ``failures`` as :data:`STUDY_ITEM`
+    with its reason, shown as not computed; the rest of the Table is unaffected."""
+    from ...studies.nl_mesh_study import study_rows
+
+    try:
+        rows = study_rows(TABLE_DESIGNS, _coarse_runs(fe_runs))
+    except Exception as exc:
+        if not is_item_failure(exc):
+            raise
+        why = reason(exc)
+        failures.append({"item": STUDY_ITEM, "reason": why})
+        return [], f"<div class='failed'><p>Not shown: {html.escape(why)}</p></div>"
+    return rows, _converged_table(rows)
+
+
 def _values_table(rows: list[dict]) -> str:
     head = (
         "<tr><th rowspan=2>design</th><th colspan=3>experiment</th>"
@@ -219,12 +243,9 @@ def build(ctx: Context) -> Section:
         for r in rows
         for s in (1, 0)
     )
-    converged = []
-    if nonlinear:
-        from ...studies.nl_mesh_study import study_rows
-
-        converged = study_rows(TABLE_DESIGNS, _coarse_runs(study.fe_runs))
-    sec = Section(KEY, TITLE, failures=study.failures)
+    failures = list(study.failures)
+    converged, converged_html = _converged(study.fe_runs, failures) if nonlinear else ([], "")
+    sec = Section(KEY, TITLE, failures=failures)
     sec.html += [
         "<p>K_B in N m/rad. Bar-hinge K_B: slope of the moment-angle curve over 0-5 mm "
         "(<code>docs/bend.md</code>); tangent and 5 mm secant are in <code>table.csv</code>. "
@@ -244,13 +265,13 @@ def build(ctx: Context) -> Section:
                 "<p>K_B in N m/rad. The converged nonlinear FE K_B and its discretization "
                 "error estimate, across the strips included, from the mesh study of "
                 "<code>docs/shell_fe.md</code> (up to 1.8M DOFs; stored in "
-                "<code>benchmarks/results/kresling_nl_study/</code>, not rerun by the "
+                "<code>comparison/data/kresling_nl_study/</code>, not rerun by the "
                 "report: <code>benchmarks/bench_shell_kresling_nl.py study</code>). A value "
                 "is shown only where the study's coarse-mesh linear and nonlinear K_B equal "
                 "this report's own coarse-mesh runs to "
                 f"{SAME_RUN_RTOL:.0e} (last column), i.e. the study was made with the model "
                 "and mesh this report runs.</p>",
-                _converged_table(converged),
+                converged_html,
             ]
             if nonlinear
             else []

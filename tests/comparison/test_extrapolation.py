@@ -1,33 +1,21 @@
-"""The error estimate of the nonlinear Kresling mesh study (benchmarks/bench_shell_kresling_nl.py)
-on synthetic sequences with a known limit and order (no FE run)."""
+"""The mesh-limit estimates behind the stored studies, on synthetic sequences with a known
+limit and order (no FE run): the error estimate of the nonlinear Kresling mesh study
+(``comparison.studies.nl_mesh_study.estimate``, printed by ``bench_shell_kresling_nl.py
+summary``) and the F_snap level extrapolation (``comparison.extrapolation.extrapolate``,
+printed by ``bench_shell_snap.py fsnap``).  Library code only: no benchmark script is
+loaded."""
 
 from __future__ import annotations
 
-import importlib.util
 import math
-import pathlib
-import sys
 
 import pytest
 
-pytest.importorskip("dolfinx_solver")
-
-BENCH = pathlib.Path(__file__).parents[2] / "benchmarks" / "bench_shell_kresling_nl.py"
-
-
-def _bench(name: str = "bench_shell_kresling_nl"):
-    """The benchmark script ``benchmarks/<name>.py`` as a module (registered in
-    ``sys.modules`` before it runs, as the import system does, so that its dataclasses
-    resolve their annotations)."""
-    spec = importlib.util.spec_from_file_location(name, BENCH.with_name(f"{name}.py"))
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[name] = module
-    spec.loader.exec_module(module)
-    return module
+from comparison.extrapolation import extrapolate
+from comparison.studies.nl_mesh_study import estimate
 
 
 def test_estimate_recovers_known_limits_and_checks_the_coarser_triplet():
-    bench = _bench()
     k_inf, a_inf, rho = 2.0, 2.1, 0.99
     sizes = [16.0, 8.0, 4.0, 2.0]
     along = [k_inf * (1 + 0.01 * (s / 8) ** 2) for s in sizes]  # order 2 along
@@ -48,7 +36,7 @@ def test_estimate_recovers_known_limits_and_checks_the_coarser_triplet():
         "n_dofs": 1000,
     }
     nl2 = {"K_B": 1.001 * rho, "K_B_tangent": 1.0}
-    e = bench.estimate(case, nl1, nl2)
+    e = estimate(case, nl1, nl2)
     a_ratio = a_inf / across[0]
     assert e["K_along"] == pytest.approx(k_inf, rel=1e-12)
     assert e["order_along"] == pytest.approx(2.0, rel=1e-9)
@@ -68,12 +56,11 @@ def test_estimate_recovers_known_limits_and_checks_the_coarser_triplet():
 
 
 def test_snap_extrapolation_recovers_a_known_limit_and_order():
-    """bench_shell_snap.extrapolate: F = 3.7 + 0.002 s^1.6 on 24, 16, 12, 8, 6 mm gives the
+    """extrapolate: F = 3.7 + 0.002 s^1.6 on 24, 16, 12, 8, 6 mm gives the
     order and the limit from the three finest and from the least-squares fit of all five;
     p = 1 on the two finest lies below.  Differences that do not shrink fit no order."""
-    bench = _bench("bench_shell_snap")
     levels = [(s, 3.7 + 0.002 * s**1.6) for s in (24.0, 16.0, 12.0, 8.0, 6.0)]
-    est = bench.extrapolate(levels)
+    est = extrapolate(levels)
     assert est.order_three == pytest.approx(1.6, rel=1e-8)
     assert est.fitted_three == pytest.approx(3.7, rel=1e-10)
     assert est.linear < est.fitted_three
@@ -83,7 +70,7 @@ def test_snap_extrapolation_recovers_a_known_limit_and_order():
     # the measured (10, 0.9, 15) levels: the last difference is larger than the one before
     forces = (7.93102, 7.88515, 7.84202, 7.82130, 7.78554)
     measured = list(zip((24.0, 16.0, 12.0, 8.0, 6.0), forces, strict=True))
-    est = bench.extrapolate(measured)
+    est = extrapolate(measured)
     assert math.isnan(est.order_three)
     assert math.isnan(est.fitted_three)
     assert est.linear == pytest.approx(7.78554 - 0.03576 / (8 / 6 - 1), rel=1e-12)
