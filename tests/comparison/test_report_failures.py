@@ -331,7 +331,9 @@ def test_a_second_run_into_the_same_out_is_refused_at_once(command, tmp_path, ca
     out = tmp_path / "rep"
     holder = _holder(out)
     try:
-        scene = ROOT / "comparison" / "scenes" / "table_N8_lam0.8_L0_30mm.toml"
+        table_scene = ROOT / "comparison" / "scenes" / "table_N8_lam0.8_L0_30mm.toml"
+        scene = tmp_path.parent / f"{tmp_path.name}-scene.toml"  # no VTK: no meshio needed
+        scene.write_text(table_scene.read_text().replace("vtk = true", "vtk = false"))
         argv = (
             ["report", "--quick", "--no-fe", "--no-progress", "--out", str(out)]
             if command == "report"
