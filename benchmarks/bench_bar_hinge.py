@@ -1,6 +1,6 @@
 """Bar-hinge timings: both K_B of a design, the snap path, a fresh ``kresling bend`` process.
 
-Aims (issue 16; docs/performance.md): both K_B of one design (default steps) <= 10 ms
+Aims (docs/performance.md, the table of aims): both K_B of one design (default steps) <= 10 ms
 in-process, the snap path <= 25 ms, ``kresling bend ... --json`` in a fresh process <= 0.3 s
 wall.  Prints the best wall time over repeats (the least disturbed by other load on the
 shared machine) and the ratio to each aim; never asserts.  The in-process figures are given

@@ -7,7 +7,7 @@ Run (serial; ``OMP_NUM_THREADS=1``):
 32x2 quads (largest error relative to ``L``, closed form), the end shear on 16x1 (largest
 error against their Table 2a) and the hinged roof on 16x16 for both thicknesses (the first
 limit load and its error, the shortening's error at it); one Markdown row per setting.
-``docs/shell_fe_snap.md``, "Thirteenth round".
+``docs/shell_fe_snap.md``, "The drilling length of the snap" (its table).
 """
 
 from __future__ import annotations

@@ -49,7 +49,8 @@ R_MM = 30.0
 
 DESIGNS = ((8, 0.8, 30.0), (8, 0.8, 15.0), (4, 0.7, 30.0), (10, 0.9, 15.0))
 
-#: The aims of issue 13: nonlinear K_B at one state within these [s], [GB].
+#: The aims of the nonlinear bend (docs/shell_fe.md, "Performance (aim: ...)"): nonlinear
+#: K_B at one state within these [s], [GB].
 TIME_AIM_S, MEMORY_AIM_GB = 120.0, 8.0
 
 

@@ -18,7 +18,7 @@ Run (serial; ``OMP_NUM_THREADS=1``):
   [--stroke-factor F] [--strip-end MM] [strip_along_mm ...]`` - the self-similar F_snap study
   (default levels 24 12 6 mm with 1 2 4 elements across each half strip, the arc length to
   ``F`` (default 0.3) of the stroke; ``MM``: unstructured strip ends, ``MeshOptions.strip_end``;
-  ``docs/shell_fe_snap.md``, "Ninth round" and "Tenth round").
+  a family the bands one below replaced: ``docs/CHANGELOG.md`` has its results of the time).
 * ``PYTHONPATH=. python benchmarks/bench_shell_snap.py fsnap --bands [--design N lam L0]
   [--stroke-factor F] [--strip-along MM] [--strip-end MM] [--strip-end-size MM] [--vertex-size MM]
   [--grading G] [--drilling D] [--drilling-length KIND] [k ...]`` - the crease bands refined
@@ -26,15 +26,17 @@ Run (serial; ``OMP_NUM_THREADS=1``):
   (default ``k`` = 1 2 4 8 elements across each half strip; strip_along 16 mm, strip ends
   0.5 mm with elements of 0.5 mm, ``--strip-end-size``; the arc length to ``F``, default
   0.3, of the stroke;
-  ``docs/shell_fe_snap.md``, "Eleventh round"; ``D``: the shell options' ``drilling_factor``,
-  default that of ``SNAP_OPTIONS``, "Twelfth round"; ``KIND``: its ``drilling_length``,
-  ``diameter`` or ``height``, "Thirteenth round").
+  ``docs/shell_fe_snap.md``, "F_snap of (8, 0.8, 30): mesh study and error estimate";
+  ``D``: the shell options' ``drilling_factor``, default that of ``SNAP_OPTIONS`` (100 with
+  the cell diameter: that table's last column); ``KIND``: its ``drilling_length``,
+  ``diameter`` or ``height``, "The drilling length of the snap").
 * ``PYTHONPATH=. python benchmarks/bench_shell_snap.py fsnap --bands --displacement U_MM STEPS
   [--design N lam L0] [--strip-along MM] [--strip-end MM] [--strip-end-size MM] [--vertex-size MM]
   [--drilling D] [--drilling-length KIND] [k ...]`` - the force at the same shortenings on
   the bands levels (default ``k`` = 1 2 4): displacement control in ``STEPS`` uniform steps
   to ``U_MM`` mm on every level, the force at every step, the negative pivots and the
-  change from level to level (``docs/shell_fe_snap.md``, "Twelfth round").
+  change from level to level (a diagnostic of the study in ``docs/shell_fe_snap.md``, "The
+  drilling length of the snap"; its results of the time: ``docs/CHANGELOG.md``).
 * ``PYTHONPATH=. python benchmarks/bench_shell_snap.py snap [graded] [h_mm] [N lam L0 ...] [--out
   DIR | --store] [--checkpoint-dir DIR] [--stroke-factor F] [--max-switches M] [--max-steps S]
   [--vertex-size MM] [--grading G] [--across K] [--strip-end MM] [--strip-along MM]
@@ -78,8 +80,8 @@ from comparison.extrapolation import extrapolate
 #: Radius of every design [mm] (the ``kresling`` default).
 R_MM = 30.0
 TIME_AIM_S = 600.0
-#: Target steps of the FE snap (``kresling_snap_fe(n_steps=...)``; 20 before the
-#: thirteenth round of ``docs/shell_fe_snap.md``).
+#: Target steps of the FE snap (``kresling_snap_fe(n_steps=...)``, its default;
+#: ``docs/shell_fe_snap.md``, "The Kresling snap scene").
 N_STEPS = 40
 MEMORY_AIM_BYTES = 8e9
 

@@ -2,11 +2,11 @@
 
 The full grid of the paper (N in {4, 6, 8, 10}, lam 0.7:0.9:21, L0 15:60:46 mm, R = 30 mm:
 3864 designs, each with K_B at both states and the snap-through force) at the sweep's default
-step counts.  Aim (issue 16): under 60 s with two workers on the 2-core machine.  Prints, for
-each worker count, the wall time, the wall time per design, the time per design busy in the
-workers (the rows' ``runtime_s``) and the CPU time per design (this process and its workers,
-imports and start-up included: the figure that a loaded machine disturbs least), the speed-up
-and the ratio to the aim; never asserts.
+step counts.  Aim (docs/performance.md): under 60 s with two workers on the 2-core machine.
+Prints, for each worker count, the wall time, the wall time per design, the time per design
+busy in the workers (the rows' ``runtime_s``) and the CPU time per design (this process and
+its workers, imports and start-up included: the figure that a loaded machine disturbs least),
+the speed-up and the ratio to the aim; never asserts.
 
     python benchmarks/bench_sweep.py [--quick | --every K] [--workers 1,2] [--keep DIR]
     python benchmarks/bench_sweep.py --against OTHER_TREE [--rounds 2] [--every K]

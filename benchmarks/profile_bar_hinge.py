@@ -16,7 +16,7 @@ For the design (10, 0.9, 15) at state (0) (the Table's largest system: 165 DOFs,
   assembly build and K_B) as the difference.
 
 * ``... (numba)``: the same with the compiled element kernel (``element_kernel("numba")``)
-  where the tree has it, and its Cholesky substitution;
+  where the tree has it;
 * ``envelope Cholesky``, ``envelope substitution``: the compiled factorization and solve
   within the envelope of ``K_ff`` (``bar_hinge._compiled``), where the tree has them;
 * the breakdown of one bend inside the solver, per kernel: the CPU time of every call of
@@ -210,17 +210,11 @@ def main() -> None:
     rows.append(("numpy cholesky", _best(lambda: np.linalg.cholesky(Kff), R)))
     rows.append(("numpy solve (LU + solve)", _best(lambda: np.linalg.solve(Kff, b), R)))
     if "numba" in _kernels():
-        from bar_hinge import structure
-
         with _kernel("numba"):  # loads the compiled kernels
             pass
         from bar_hinge import _compiled
 
         b2 = b.reshape(-1, 1)
-        if hasattr(structure, "_compiled_cho_solve"):  # the second round's substitution
-            L = np.linalg.cholesky(Kff)
-            cho = structure._compiled_cho_solve()
-            rows.append(("compiled Cholesky substitution", _best(lambda: cho(L, b2), R)))
         if hasattr(_compiled, "envelope_cholesky"):
             first = blocks.first
             Kc = np.ascontiguousarray(Kff)

@@ -78,14 +78,16 @@ class MeshOptions:
         only along the fold line (the structured band ends in needles as long as the
         bisector, ``(w/2) / sin(alpha/2)`` = 2.9 mm at a 20 degree corner); the band in
         between grades from that size to ``strip_along``.  ``None`` (default): whole
-        structured half strips.  ``docs/shell_fe_snap.md``, "Tenth round".
+        structured half strips.  ``docs/shell_fe_snap.md``, "F_snap of (8, 0.8, 30):
+        mesh study and error estimate" (strip ends).
     strip_end_size : float or None
         With ``strip_end``: the largest element size in the unstructured ends [m]
         (graded to ``vertex_size`` at the vertex as before).  ``None`` (default): the
         band's size across, ``(w/2) / n_across_half``.  A value decouples the ends from
         the bands, so that the bands can be refined across without refining the ends
-        (which F_snap of the snap scene hardly depends on: ``docs/shell_fe_snap.md``,
-        "Eleventh round"); the bands still grade along from their own size across.
+        (which F_snap of the snap scene hardly depends on: -0.13 % from 0.5 to 0.125 mm,
+        ``docs/shell_fe_snap.md``, "F_snap of (8, 0.8, 30): mesh study and error
+        estimate"); the bands still grade along from their own size across.
     """
 
     strip_width: float = 1.0e-3

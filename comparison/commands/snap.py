@@ -2,11 +2,15 @@
 
 ``--model bar-hinge`` (default): :func:`bar_hinge.snap.axial_snap_through`.
 ``--model shell-fe``: :func:`shell_fe.kresling_snap_nl.kresling_snap_fe` (displacement
-control to a quarter of the stroke, then the arc length; ``docs/shell_fe_snap.md``).
+control to 0.1 of the stroke, then the displacement-controlled arc length, and where the
+followed branch loses stability a branch switch to the stable state at that shortening;
+``docs/shell_fe_snap.md``, "The Kresling snap scene" and "Branch switching").
 Under ``mpiexec -n 2 kresling snap --model shell-fe ...`` rank 0 prints.  An FE path that
-ends before the stroke (it turns back, or the arc length fails: every design so far) is
-printed as far as it was followed (``"complete": false``, ``"ending"``) with one line on
-stderr and exit status 3.  With
+ends before the stroke (a step or a branch switch fails, or the path reaches the limits
+of 40 switches and 400 steps, which (10, 0.9, 15) and (8, 0.8, 15) exceed:
+``docs/shell_fe_snap.md``, "Stored paths and results") is printed as far as it was
+followed (``"complete": false``, ``"ending"``) with one line on stderr and exit status 3.
+With
 ``--checkpoint path.npz`` an interrupted FE snap resumes from its last converged state,
 serially or under ``mpiexec`` with any number of ranks (``docs/shell_fe_snap.md``,
 "Resume").
@@ -35,8 +39,10 @@ HELP = "axial snap-through force of a module (state 1 -> 0); forces in N"
 
 #: Default mesh size of the FE snap [mm] (strip_along = h / 2, one element across each
 #: half strip, graded to ``shell_fe.kresling_scene.DEFAULT_VERTEX_SIZE`` at the ring
-#: vertices as the FE bend: F_snap of (8, 0.8, 30) changes by 0.55 % from h = 32 to 24 mm
-#: graded, by 11 % from ungraded to graded at h = 32 mm; docs/shell_fe_snap.md).
+#: vertices as the FE bend).  Not mesh-converged: coarser than ``FINE_MESH`` (``--fine``),
+#: the mesh of the F_snap error estimate (3.650 N, 1.1 %, for (8, 0.8, 30)), on which the
+#: stored paths' graded h = 48 mm is 6.1 % above in F_snap (docs/shell_fe_snap.md, "F_snap
+#: of (8, 0.8, 30): mesh study and error estimate" and "Known limits").
 DEFAULT_H_FE_MM = 32.0
 #: Default stroke of the FE snap: past state (0) to find the FE's own zero crossing.
 DEFAULT_STROKE_FACTOR_FE = 1.1

@@ -1,4 +1,4 @@
-"""Prestress and bistability in the bar-hinge model (issue 15, section 3).
+"""Prestress and bistability in the bar-hinge model (docs/bistability.md).
 
 Two questions, both on the four Table designs (R = 30 mm, two modules for the bends, one
 for the snap-through):

@@ -1,4 +1,4 @@
-"""The fast paths of the engine (issue 16) against the reference paths they replace.
+"""The fast paths of the engine (docs/performance.md) against the reference paths they replace.
 
 * the 3 x 3-block element kernels against the public element functions (to round-off);
 * the assembly straight into the free blocks against slices of the dense matrix (exactly);

@@ -1,4 +1,4 @@
-"""The bar-hinge results do not change with the speed work (issue 16): regression values.
+"""The bar-hinge results do not change with the speed work (docs/performance.md): regression values.
 
 The values were computed with the code before the speed-up (the engine of main at e97b994: sparse
 assembly scattered densely, scipy LAPACK ``potrf``/``potrs``/``getrf``), four designs of the

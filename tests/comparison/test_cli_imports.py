@@ -1,4 +1,4 @@
-"""The command line imports only what a subcommand needs (issue 16; docs/performance.md).
+"""The command line imports only what a subcommand needs (docs/performance.md).
 
 Checked in fresh processes: ``kresling --help`` imports neither numpy nor the bar-hinge model,
 ``kresling bend`` (bar-hinge) and ``kresling snap`` no scipy and no numba (the compiled kernel

@@ -98,9 +98,9 @@ def test_the_report_designs_have_stored_paths():
 
 def test_whole_path_kwargs_carry_the_stored_run_limits():
     """A recomputation of a whole stored path gets the limits its run had (a file that
-    says none: the defaults, 40 switches and 400 steps); the sixth round's (10, 0.9, 15)
-    path needed 60 switches and 410 steps, more than the defaults; the thirteenth round's
-    was run with the same limits, 120 and 800)."""
+    says none: the defaults, 40 switches and 400 steps); the stored graded h = 48 mm path
+    of (10, 0.9, 15) needs more than the defaults and was run with 120 switches and 800
+    steps (docs/shell_fe_snap.md, "Reproducing the numbers")."""
     from comparison.studies.fe_snap_paths import scene_kwargs, whole_path_kwargs
 
     old = _payload([0, 1], [0, 2], h_mm=48.0, strip_width_mm=1.0, vertex_size_mm=0.0625,

@@ -1,4 +1,4 @@
-"""The sweep's rows do not change with the speed work (issue 16): regression rows.
+"""The sweep's rows do not change with the speed work (docs/performance.md): regression rows.
 
 Computed with the code before the speed-up (main at e97b994), the sweep defaults
 (:class:`SweepConfig`: 2 bend steps, 15 snap steps), four designs spread over the paper's grid.

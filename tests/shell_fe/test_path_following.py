@@ -121,8 +121,10 @@ def test_snap_summary_cubic():
 
 def test_snap_summary_skips_a_switch_drop_the_force_climbs_back_from():
     """A branch switch just before the peak (the force drops at one shortening, then rises
-    above its value before the drop): F_snap is the peak after it, as on the finest mesh of
-    the tenth round; a switch drop the force does not recover from is the limit point."""
+    above its value before the drop): F_snap is the peak after it, as on the eight-across
+    level of the mesh study (two switches before the peak: docs/shell_fe_snap.md, "F_snap of
+    (8, 0.8, 30): mesh study and error estimate"); a switch drop the force does not recover
+    from is the limit point."""
     u = np.linspace(0.0, 2.0, 41)
     F = 1.0 - (u - 1.0) ** 2  # peak 1 at u = 1
     k = 16  # u = 0.8, F = 0.96
@@ -176,8 +178,10 @@ def test_kresling_fe_snap_passes_the_limit_point():
     """(8, 0.8, 30), R = 30 mm, h = 48 mm ungraded (7497 DOFs), displacement control to 0.4 of the
     stroke in 6 steps: the force rises to a limit point and falls after it.  F_snap on this
     mesh with 16 steps: 4.8367 N at 13.12 mm (the 6-step parabola: 4.8340 N; with the
-    drilling length of the cell diameter, before the thirteenth round, 4.7815 N); the mesh
-    study (docs/shell_fe_snap.md) puts the fine-mesh value lower."""
+    drilling length of the cell diameter instead of the snap's smallest height, 4.7815 N:
+    docs/shell_fe_snap.md, "The drilling length of the snap"); the mesh study
+    (docs/shell_fe_snap.md, "F_snap of (8, 0.8, 30): mesh study and error estimate") puts
+    the fine-mesh value lower."""
     from bar_hinge.design import KreslingDesign
 
     d = KreslingDesign.from_mm(8, 30.0, 30.0, 0.8)
@@ -269,13 +273,13 @@ def test_kresling_fe_snap_whole_path_with_branch_switching():
     (1.1 x L_(1) - L_(0)) through the limit point, a loss of stability of the followed
     branch bridged by a branch switch (a jump of the force at nearly fixed shortening) and
     the stiffening at the end of the stroke; every state stable except isolated ones each
-    followed by the stable state at their shortening.  Measured (40 target steps, the
-    snap's options since the thirteenth round): F_snap 4.8337 N at 13.30 mm (the
-    displacement-control study of 16 steps: 4.8367 N), one switch at 29.23 mm
+    followed by the stable state at their shortening.  Measured (40 target steps,
+    ``SNAP_OPTIONS``: docs/shell_fe_snap.md, "The Kresling snap scene"): F_snap 4.8337 N at
+    13.30 mm (the displacement-control study of 16 steps: 4.8367 N), one switch at 29.23 mm
     (3.373 -> 1.666 N), then displacement steps; F_min 0.4075 N (this coarse ungraded mesh
     is not bistable, the graded meshes are: docs/shell_fe_snap.md), 58 states, 305
-    iterations, about 10-15 s.  Before (the cell diameter as the drilling length, 20
-    steps): F_snap 4.7820 N, F_min 0.1047 N, one switch at 23.71 mm."""
+    iterations, about 10-15 s.  With the cell diameter as the drilling length and 20 steps:
+    F_snap 4.7820 N, F_min 0.1047 N, one switch at 23.71 mm."""
     from bar_hinge.design import KreslingDesign
 
     d = KreslingDesign.from_mm(8, 30.0, 30.0, 0.8)
@@ -309,9 +313,9 @@ def test_kresling_fe_snap_two_ranks_match_serial():
     No step of this prefix has a failing attempt.  Where one has, how many iterations a
     failing attempt takes before it is given up depends on round-off (and enters the step
     control), so the later parallel states may be other points of the same path
-    (docs/shell_fe_snap.md, "MPI"; this case before the thirteenth round, 10 target steps,
-    whose second arc-length step failed twice: on the cubic through the serial states
-    within 4e-6 and 2.4e-5 of the force)."""
+    (docs/shell_fe_snap.md, "MPI"; measured on this case with the cell diameter as the
+    drilling length and 10 target steps, whose second arc-length step failed twice: on the
+    cubic through the serial states within 4e-6 and 2.4e-5 of the force)."""
     from ._mpi import load_case, run_two_ranks
 
     par = run_two_ranks("_parallel_case_kresling_snap")

@@ -27,13 +27,15 @@ DESIGNS = ((8, 0.8, 30.0), (10, 0.9, 15.0), (8, 0.8, 15.0), (4, 0.7, 30.0))
 #: The FE mesh: h = 48 mm, strip_along = 24 mm, graded to the ring vertices (the mesh of
 #: the stored whole paths; not mesh-converged: for (8, 0.8, 30) its F_snap is 6.1 %
 #: above 3.650 N, the value of a finer mesh with a mesh error estimate of 1.1 %,
-#: ``docs/shell_fe_snap.md``, "Ninth round" to "Thirteenth round").
+#: ``docs/shell_fe_snap.md``, "F_snap of (8, 0.8, 30): mesh study and error estimate" and
+#: "Stored paths and results").
 FE_H_MM = 48.0
 #: The stored-path meshes the section shows (``fe_snap_paths.stored_paths`` labels) and
 #: their names in the tables: the graded h = 48 mm mesh of every design, and for
 #: (8, 0.8, 30) the mesh of the F_snap study with a mesh error estimate of 1.1 %
 #: (crease bands 16 mm along with two elements across each half strip, strip ends of
-#: 0.5 mm; 142509 DOFs, ``docs/shell_fe_snap.md``, "Thirteenth round").
+#: 0.5 mm; 142509 DOFs, ``docs/shell_fe_snap.md``, "F_snap of (8, 0.8, 30): mesh study
+#: and error estimate" and "Stored paths and results", "The fine path of (8, 0.8, 30)").
 FE_MESHES = (("h48g", "graded h 48 mm"), ("h48g_a4_e0.5_s16_es0.5", "fine (F_snap 1.1 %)"))
 
 
@@ -227,7 +229,8 @@ def build(ctx: Context) -> Section | None:
         "1.1 %), so the graded h = 48 mm F_snap values are upper bounds. F_min and "
         "u_state0 have no error estimate: the jumps after the snap reach one of several "
         "nearly equal stable states, which depends on the mesh "
-        "(<code>docs/shell_fe_snap.md</code>, ninth to thirteenth rounds).</p>",
+        '(<code>docs/shell_fe_snap.md</code>, "The drilling length of the snap", '
+        '"F_snap of (8, 0.8, 30): mesh study and error estimate" and "Known limits").</p>',
         html_table(summary),
         f'<img src="{img}" alt="force against shortening, shell FE and bar-hinge">',
         "<h3>Stored FE paths: the check that they apply</h3>",
