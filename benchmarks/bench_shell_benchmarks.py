@@ -10,7 +10,7 @@ import math
 import dolfinx_solver  # noqa: F401
 
 from shell_fe import ShellOptions
-from shell_fe.verification import pinched_cylinder, scordelis_lo
+from shell_fe.verification.linear import pinched_cylinder, scordelis_lo
 
 
 def table(title, runs):

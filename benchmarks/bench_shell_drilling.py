@@ -22,9 +22,9 @@ def main(argv=None) -> int:
     from dataclasses import replace
 
     from shell_fe import ShellOptions
-    from shell_fe.path_following import ArcLengthOptions
-    from shell_fe.verification_nl import cantilever_end_shear, cantilever_rollup
-    from shell_fe.verification_snap import hinged_roof
+    from shell_fe.continuation.arc_length import ArcLengthOptions
+    from shell_fe.verification.nonlinear import cantilever_end_shear, cantilever_rollup
+    from shell_fe.verification.snap import hinged_roof
 
     settings = (sys.argv[1:] if argv is None else argv) or [
         "diameter:1",

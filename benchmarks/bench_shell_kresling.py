@@ -24,7 +24,7 @@ from bar_hinge.bend import bend_boundary_conditions, three_point_bend
 from bar_hinge.design import KreslingDesign
 from bar_hinge.kresling import build_assembly
 from shell_fe import ShellOptions
-from shell_fe.kresling_bend import KRESLING_OPTIONS, MESH_LEVELS, kresling_bend_levels
+from shell_fe.kresling.bend import KRESLING_OPTIONS, MESH_LEVELS, kresling_bend_levels
 
 DESIGNS = ((8, 0.8, 30), (8, 0.8, 15), (4, 0.7, 30), (10, 0.9, 15))
 

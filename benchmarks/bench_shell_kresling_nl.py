@@ -80,8 +80,8 @@ def _design(N, lam, L0):
 def table(args) -> None:
     from bar_hinge.bend import three_point_bend
     from shell_fe import SolverError
-    from shell_fe.kresling_bend import MESH_LEVELS, kresling_bend_fe, mesh_level_kwargs
-    from shell_fe.kresling_bend_nl import kresling_bend_fe_nonlinear
+    from shell_fe.kresling.bend import MESH_LEVELS, kresling_bend_fe, mesh_level_kwargs
+    from shell_fe.kresling.bend_nl import kresling_bend_fe_nonlinear
 
     mesh = mesh_level_kwargs(MESH_LEVELS["full"][0])
     print(
@@ -132,9 +132,9 @@ def _split(r) -> dict[str, float]:
 
 
 def profile(args) -> None:
-    from shell_fe.kresling_bend import MESH_LEVELS, mesh_level_kwargs
-    from shell_fe.kresling_bend_nl import kresling_bend_fe_nonlinear
-    from shell_fe.nonlinear import NewtonOptions
+    from shell_fe.kresling.bend import MESH_LEVELS, mesh_level_kwargs
+    from shell_fe.kresling.bend_nl import kresling_bend_fe_nonlinear
+    from shell_fe.problem.nonlinear import NewtonOptions
 
     mesh = mesh_level_kwargs(MESH_LEVELS["full"][0])
     variants = (
@@ -181,7 +181,7 @@ def _linear_run(design, state: int, level, factorization: str = "lu") -> list:
     linear FE bend on one mesh level."""
     from dataclasses import replace
 
-    from shell_fe.kresling_bend import KRESLING_OPTIONS, kresling_bend_fe, mesh_level_kwargs
+    from shell_fe.kresling.bend import KRESLING_OPTIONS, kresling_bend_fe, mesh_level_kwargs
 
     c0 = cpu_s()
     options = replace(KRESLING_OPTIONS, factorization=factorization)
@@ -195,8 +195,8 @@ def _levels(text: str) -> list[tuple[float, float]]:
 
 
 def study(args) -> None:
-    from shell_fe.kresling_bend import MESH_LEVELS, mesh_level_kwargs
-    from shell_fe.kresling_bend_nl import kresling_bend_fe_nonlinear
+    from shell_fe.kresling.bend import MESH_LEVELS, mesh_level_kwargs
+    from shell_fe.kresling.bend_nl import kresling_bend_fe_nonlinear
 
     levels = MESH_LEVELS["full"]
     along = _levels(args.along) if args.along else [(h, s) for h, s, _ in levels]

@@ -30,8 +30,12 @@ def _table(title, runs) -> None:
 
 def main() -> None:
     from shell_fe import SolverError
-    from shell_fe.nonlinear import NewtonOptions
-    from shell_fe.verification_nl import cantilever_end_shear, cantilever_rollup, slit_annular_plate
+    from shell_fe.problem.nonlinear import NewtonOptions
+    from shell_fe.verification.nonlinear import (
+        cantilever_end_shear,
+        cantilever_rollup,
+        slit_annular_plate,
+    )
 
     p = argparse.ArgumentParser()
     p.add_argument("--quick", action="store_true", help="two coarse meshes per benchmark")

@@ -85,8 +85,8 @@ MEMORY_AIM_BYTES = 8e9
 
 
 def roof(sizes) -> None:
-    from shell_fe.path_following import ArcLengthOptions
-    from shell_fe.verification_snap import hinged_roof
+    from shell_fe.continuation.arc_length import ArcLengthOptions
+    from shell_fe.verification.snap import hinged_roof
 
     print(
         "| mesh | t | DOFs | P_lim / -W_C | reference | P err [%] | W err [%] | snap-back "
@@ -134,8 +134,8 @@ def snap(
 
     from bar_hinge.design import KreslingDesign
     from bar_hinge.snap import axial_snap_through
-    from shell_fe.kresling_scene import DEFAULT_VERTEX_SIZE
-    from shell_fe.kresling_snap_nl import default_arc_options, kresling_snap_fe
+    from shell_fe.kresling.scene import DEFAULT_VERTEX_SIZE
+    from shell_fe.kresling.snap import default_arc_options, kresling_snap_fe
 
     for N, lam, L0 in designs:
         d = KreslingDesign.from_mm(N, R_MM, L0, lam)
@@ -245,7 +245,7 @@ def fsnap_study(
     and the extrapolated F_snap (that order, and p = 1 from the two finest), each level's
     error against both."""
     from bar_hinge.design import KreslingDesign
-    from shell_fe.kresling_snap_nl import kresling_snap_fe
+    from shell_fe.kresling.snap import kresling_snap_fe
 
     N, lam, L0 = design
     d = KreslingDesign.from_mm(N, R_MM, L0, lam)
@@ -353,13 +353,13 @@ class _BandLevels:
 
     @property
     def vertex(self) -> float:
-        from shell_fe.kresling_scene import DEFAULT_VERTEX_SIZE
+        from shell_fe.kresling.scene import DEFAULT_VERTEX_SIZE
 
         return DEFAULT_VERTEX_SIZE if self.vertex_size_mm is None else self.vertex_size_mm * 1e-3
 
     @property
     def shell_options(self):
-        from shell_fe.kresling_snap_nl import SNAP_OPTIONS
+        from shell_fe.kresling.snap import SNAP_OPTIONS
 
         return SNAP_OPTIONS if self.options is None else self.options
 
@@ -389,8 +389,8 @@ def fsnap_bands_fixed(across_counts, u_end_mm: float, n_steps: int, bands: _Band
     pivots, the time; a level whose steps fail prints the failure and the next level runs.
     Then the change from one level to the next at every step [%]."""
     from bar_hinge.design import KreslingDesign
-    from shell_fe.kresling_snap_nl import kresling_snap_fe
-    from shell_fe.solve import SolverError
+    from shell_fe.kresling.snap import kresling_snap_fe
+    from shell_fe.linalg.solve import SolverError
 
     N, lam, L0 = design
     d = KreslingDesign.from_mm(N, R_MM, L0, lam)
@@ -444,7 +444,7 @@ def _arc_length_level(d, stroke_factor: float, lead: str, **mesh) -> float:
     the mesh of ``mesh`` (``kresling_snap_fe`` keywords; ``h`` 48 mm, inert on graded
     meshes); prints its Markdown row after the cells ``lead``: DOFs, F_snap, its
     shortening, the branch switches before it, the time and the peak memory."""
-    from shell_fe.kresling_snap_nl import kresling_snap_fe
+    from shell_fe.kresling.snap import kresling_snap_fe
 
     t0 = time.perf_counter()
     r = kresling_snap_fe(d, stroke_factor=stroke_factor, n_steps=40, h=48e-3, max_switches=4,
@@ -584,7 +584,7 @@ def main() -> None:
         if rest
         else [(8, 0.8, 30.0)]
     )
-    from shell_fe.kresling_scene import DEFAULT_VERTEX_SIZE
+    from shell_fe.kresling.scene import DEFAULT_VERTEX_SIZE
 
     vertex = DEFAULT_VERTEX_SIZE
     if "--vertex-size" in options:
@@ -626,7 +626,7 @@ def _drilling_options(flags: dict):
     KIND`` of ``flags``; None where neither is given."""
     from dataclasses import replace
 
-    from shell_fe.kresling_snap_nl import SNAP_OPTIONS
+    from shell_fe.kresling.snap import SNAP_OPTIONS
 
     changes = {}
     if "--drilling" in flags:
@@ -639,7 +639,7 @@ def _drilling_options(flags: dict):
 def _drilling_suffix(options) -> str:
     """The file-name part of the drilling settings of ``options`` where they are not
     ``SNAP_OPTIONS``' (``_dd100``: the diameter and a factor of 100; ``_dh10``)."""
-    from shell_fe.kresling_snap_nl import SNAP_OPTIONS
+    from shell_fe.kresling.snap import SNAP_OPTIONS
 
     if options is None:
         return ""

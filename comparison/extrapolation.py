@@ -2,7 +2,7 @@
 the F_snap mesh studies of ``benchmarks/bench_shell_snap.py fsnap`` (``docs/shell_fe_snap.md``).
 
 The three-mesh Richardson extrapolation of a constant refinement ratio is
-:func:`shell_fe.kresling_bend.richardson` (the one implementation: the bend scene, the
+:func:`shell_fe.kresling.bend.richardson` (the one implementation: the bend scene, the
 studies of :mod:`comparison.studies` and the benchmark scripts import it from there;
 ``shell_fe`` may not import ``comparison``).
 """

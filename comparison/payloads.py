@@ -113,7 +113,7 @@ def fe_bend_payload(result, *, mesh_time: bool = False) -> dict:
 
     Parameters
     ----------
-    result : shell_fe.kresling_bend.FEBendResult
+    result : shell_fe.kresling.bend.FEBendResult
         The linear shell-FE bend (SI).
     mesh_time : bool
         Add ``mesh_time_s`` (the Gmsh meshing time [s]; the report shows it).
@@ -162,7 +162,7 @@ def fe_nonlinear_bend_payload(
     strip_along: float | None = None,
     vertex_size: float | None = None,
 ) -> dict:
-    """JSON payload of a :class:`shell_fe.kresling_bend_nl.FENonlinearBendResult`.
+    """JSON payload of a :class:`shell_fe.kresling.bend_nl.FENonlinearBendResult`.
 
     Parameters
     ----------
@@ -260,7 +260,7 @@ def fe_snap_payload(result) -> dict:
 
     Parameters
     ----------
-    result : shell_fe.kresling_snap_nl.FESnapResult
+    result : shell_fe.kresling.snap.FESnapResult
     """
     return {
         "model": "shell-fe",

@@ -81,7 +81,7 @@ def render_module_pictures(
             )
         )
     if fe:
-        from shell_fe.kresling_bend import MESH_LEVELS, kresling_bend_fe, mesh_level_kwargs
+        from shell_fe.kresling.bend import MESH_LEVELS, kresling_bend_fe, mesh_level_kwargs
 
         level = mesh_level_kwargs(MESH_LEVELS["quick" if quick else "full"][0])
         for state in (1, 0):

@@ -6,10 +6,19 @@ that need them, never at package import.  See ``docs/shell_fe.md``.
 
 from __future__ import annotations
 
-from .material import ShellMaterial
-from .mesh import ShellMesh, mesh_from_arrays
-from .model import ShellOptions, ShellSolution, SolverError, solve_shell, strain_energy_of
-from .spec import Fix, LineLoad, Locator, PointLoad, SurfaceLoad, at_point, on_marker, on_regions
+from .element.material import ShellMaterial
+from .problem.linear import ShellOptions, ShellSolution, SolverError, solve_shell, strain_energy_of
+from .problem.mesh import ShellMesh, mesh_from_arrays
+from .problem.spec import (
+    Fix,
+    LineLoad,
+    Locator,
+    PointLoad,
+    SurfaceLoad,
+    at_point,
+    on_marker,
+    on_regions,
+)
 
 __all__ = [
     "Fix",

@@ -62,28 +62,47 @@ COMMAND_HELPERS = {
 #: lower layer (the package's ``__init__``, the public face, is the top).
 SHELL_FE_LAYERS = (
     # plain inputs and environment: conditions, options, materials, sections, meshes
-    ("inputs", {"availability", "jit", "material", "membrane", "mesh", "nonlinear_spec", "spec"}),
+    (
+        "inputs",
+        {
+            "availability",
+            "jit",
+            "element.material",
+            "element.membrane",
+            "problem.mesh",
+            "problem.nonlinear_spec",
+            "problem.spec",
+        },
+    ),
     # the element: local frames, the energy forms and the nonlinear kinematics (UFL)
-    ("element", {"frames", "forms", "nonlinear_kinematics"}),
+    ("element", {"element.frames", "element.forms", "element.kinematics"}),
     # the direct solve (LU/LDL^T, backward error) and SolverError
-    ("linear algebra", {"solve"}),
-    ("linear model", {"model"}),
-    ("nonlinear model", {"nonlinear"}),
+    ("linear algebra", {"linalg.solve"}),
+    ("linear model", {"problem.linear"}),
+    ("nonlinear model", {"problem.nonlinear"}),
     # arc length, leaving an unstable equilibrium, checkpoints of the snap path
-    ("path following", {"path_following", "branch_switching", "snap_checkpoint"}),
-    ("verification", {"verification", "verification_nl", "verification_snap"}),
+    (
+        "path following",
+        {"continuation.arc_length", "continuation.branch_switching", "continuation.checkpoint"},
+    ),
+    ("verification", {"verification.linear", "verification.nonlinear", "verification.snap"}),
     (
         "Kresling scenes",
         {
-            "kresling_sections",
-            "specimen",
-            "kresling_scene",
-            "kresling_bend",
-            "kresling_bend_nl",
-            "kresling_snap_nl",
+            "kresling.sections",
+            "kresling.specimen",
+            "kresling.scene",
+            "kresling.bend",
+            "kresling.bend_nl",
+            "kresling.snap",
         },
     ),
-    ("package", {"__init__"}),
+    # the public face and the subpackages' own modules (docstrings only: a module imports
+    # another by its full path, never through a subpackage)
+    (
+        "package",
+        {"__init__", "element", "problem", "linalg", "continuation", "verification", "kresling"},
+    ),
 )
 SHELL_FE_LAYER = {m: i for i, (_, modules) in enumerate(SHELL_FE_LAYERS) for m in modules}
 #: Today's imports of a higher ``shell_fe`` layer, ``"importer -> imported"``.  This set may
@@ -92,10 +111,10 @@ SHELL_FE_LAYER = {m: i for i, (_, modules) in enumerate(SHELL_FE_LAYERS) for m i
 #: the inputs layer.
 KNOWN_BACKWARD = {
     # the element kinematics import the linear driver's module for ShellOptions
-    "shell_fe.nonlinear_kinematics -> shell_fe.model",
+    "shell_fe.element.kinematics -> shell_fe.problem.linear",
     # model imports solve (direct_solve, SolverError), solve imports model back for the
     # annotation ShellOptions (under TYPE_CHECKING)
-    "shell_fe.solve -> shell_fe.model",
+    "shell_fe.linalg.solve -> shell_fe.problem.linear",
 }
 #: Subpackages that are one module split into files (``bar_hinge/arm.py``, ``solvers.py`` and
 #: ``_compiled.py`` before): their modules share the subpackage's private names.  Anywhere
@@ -112,15 +131,15 @@ KNOWN_PRIVATE = {
     "bar_hinge.solvers.system -> bar_hinge.structure._compiled_module",
     "bar_hinge.structure -> bar_hinge.elements._bar_force_stiffness",
     "bar_hinge.structure -> bar_hinge.elements._hinge_force_stiffness",
-    "shell_fe.branch_switching -> shell_fe.nonlinear._StepFailure",
+    "shell_fe.continuation.branch_switching -> shell_fe.problem.nonlinear._StepFailure",
     # the scene modules share each other's privates
-    "shell_fe.kresling_snap_nl -> shell_fe.kresling_bend_nl._write_shapes",
-    "shell_fe.kresling_snap_nl -> shell_fe.kresling_scene._EMPTY_MEMBRANE",
+    "shell_fe.kresling.snap -> shell_fe.kresling.bend_nl._write_shapes",
+    "shell_fe.kresling.snap -> shell_fe.kresling.scene._EMPTY_MEMBRANE",
     # the nonlinear shell reuses the linear model's assembly helpers
-    "shell_fe.nonlinear -> shell_fe.model._add_point_loads",
-    "shell_fe.nonlinear -> shell_fe.model._entities",
-    "shell_fe.nonlinear -> shell_fe.model._global_count",
-    "shell_fe.nonlinear -> shell_fe.model._nodal_value",
+    "shell_fe.problem.nonlinear -> shell_fe.problem.linear._add_point_loads",
+    "shell_fe.problem.nonlinear -> shell_fe.problem.linear._entities",
+    "shell_fe.problem.nonlinear -> shell_fe.problem.linear._global_count",
+    "shell_fe.problem.nonlinear -> shell_fe.problem.linear._nodal_value",
 }
 
 
@@ -172,9 +191,13 @@ MODULES = {_module_name(p) for p in _sources()}
 
 
 def _shell_fe_unit(target: str) -> str:
-    """The ``shell_fe`` module (a key of :data:`SHELL_FE_LAYER`) that ``target`` is in."""
-    parts = target.split(".")
-    return parts[1] if len(parts) > 1 and parts[1] in SHELL_FE_LAYER else "__init__"
+    """The ``shell_fe`` module (a key of :data:`SHELL_FE_LAYER`, its path below ``shell_fe``)
+    that ``target`` is in: the longest such module that ``target`` starts with."""
+    parts = target.split(".")[1:]
+    for n in range(len(parts), 0, -1):
+        if ".".join(parts[:n]) in SHELL_FE_LAYER:
+            return ".".join(parts[:n])
+    return "__init__"
 
 
 def _backward_imports(path: Path, source: str | None = None) -> list[tuple[int, str]]:
@@ -358,27 +381,37 @@ def test_imports_point_one_way(path):
 
 
 def test_every_shell_fe_module_has_one_layer():
-    modules = sorted(p.stem for p in (ROOT / "shell_fe").glob("*.py"))
+    modules = sorted(
+        _module_name(p).removeprefix("shell_fe").removeprefix(".") or "__init__"
+        for p in (ROOT / "shell_fe").rglob("*.py")
+    )
     listed = [m for _, layer in SHELL_FE_LAYERS for m in layer]
     assert sorted(listed) == modules
 
 
 def test_the_checker_finds_a_backward_shell_fe_import():
-    forms = ROOT / "shell_fe" / "forms.py"
+    forms = ROOT / "shell_fe" / "element" / "forms.py"
     assert _violations(forms, "from .material import ShellMaterial\n") == []
-    found = _violations(forms, "from .nonlinear import NonlinearShell\nimport shell_fe\n")
-    assert len(found) == 2
-    assert "shell_fe.forms -> shell_fe.nonlinear" in found[0]
-    assert "shell_fe.forms -> shell_fe:" in found[1]
+    found = _violations(
+        forms,
+        "from ..problem.nonlinear import NonlinearShell\nimport shell_fe\n"
+        "from ..kresling import snap\nfrom shell_fe.problem import linear\n",
+    )
+    assert len(found) == 4, found
+    assert "shell_fe.element.forms -> shell_fe.problem.nonlinear" in found[0]
+    assert "shell_fe.element.forms -> shell_fe:" in found[1]
+    assert "shell_fe.element.forms -> shell_fe.kresling.snap" in found[2]
+    assert "shell_fe.element.forms -> shell_fe.problem:" in found[3]  # through the subpackage
 
 
 def test_the_checker_finds_a_private_import():
-    found = _violations(ROOT / "shell_fe" / "kresling_bend.py", "from .model import _entities\n")
+    bend = ROOT / "shell_fe" / "kresling" / "bend.py"
+    found = _violations(bend, "from ..problem.linear import _entities\n")
     assert len(found) == 1
-    assert "shell_fe.kresling_bend -> shell_fe.model._entities" in found[0]
+    assert "shell_fe.kresling.bend -> shell_fe.problem.linear._entities" in found[0]
     source = (
-        "from shell_fe.model import ShellOptions\n"
-        "import shell_fe.model as m\n"
+        "from shell_fe.problem.linear import ShellOptions\n"
+        "import shell_fe.problem.linear as m\n"
         "m._global_count(None)\n"
         "from bar_hinge import _quadrature\n"
         "from bar_hinge.solvers import _System\n"
@@ -388,7 +421,7 @@ def test_the_checker_finds_a_private_import():
     assert len(found) == 3, found
     assert "bar_hinge._quadrature: a private module of bar_hinge" in found[0]
     assert "bar_hinge.solvers._System" in found[1]
-    assert "shell_fe.model._global_count" in found[2]
+    assert "shell_fe.problem.linear._global_count" in found[2]
 
 
 def test_private_names_allowed_inside_a_split_module_and_a_package_init():

@@ -1,7 +1,7 @@
 """``kresling bend --model shell-fe``: the shell-FE three-point bend.
 
 Default: the geometrically nonlinear path to ``--y-max`` in ``--steps`` steps
-(:func:`shell_fe.kresling_bend_nl.kresling_bend_fe_nonlinear`, mesh size
+(:func:`shell_fe.kresling.bend_nl.kresling_bend_fe_nonlinear`, mesh size
 :data:`DEFAULT_H_NONLINEAR_MM`); ``--linear``: the linear tangent K_B.
 
 Called from :mod:`comparison.commands.bend` as ``run_shell_fe(args)``.  Under
@@ -19,7 +19,7 @@ from typing import Any
 __all__ = ["computed", "run_shell_fe"]
 
 #: Default mesh size of the shell-FE bend [mm]: the finest level of
-#: ``shell_fe.kresling_bend.MESH_LEVELS["full"]`` (h = 4 mm, strip_along = h / 2, one
+#: ``shell_fe.kresling.bend.MESH_LEVELS["full"]`` (h = 4 mm, strip_along = h / 2, one
 #: element across each half strip, graded to the ring vertices).
 DEFAULT_H_MM = 4.0
 
@@ -89,11 +89,11 @@ def computed(solve: Callable[[], Any]) -> tuple[Any, OSError | None]:
 
 
 def _sections(args: argparse.Namespace):
-    """``"bar"`` or the :class:`shell_fe.specimen.SpecimenSections` of ``--sections
+    """``"bar"`` or the :class:`shell_fe.kresling.specimen.SpecimenSections` of ``--sections
     specimen`` (``--kf`` sets its crease stiffness; the bar-hinge factors do not apply)."""
     if (getattr(args, "sections", None) or "bar") == "bar":
         return "bar"
-    from shell_fe.specimen import SpecimenSections
+    from shell_fe.kresling.specimen import SpecimenSections
 
     defaults = {"polygon_factor": 10.0, "mountain_factor": 0.0, "bar_factor": 1e5}
     defaults["mountain_bar_factor"] = 1e3
@@ -106,7 +106,7 @@ def _sections(args: argparse.Namespace):
 
 def _linear(args, design, mesh: dict) -> tuple[dict, list[str], OSError | None]:
     """The linear bend: its payload, its plain-text lines and the error of ``--vtk``."""
-    from shell_fe.kresling_bend import kresling_bend_fe
+    from shell_fe.kresling.bend import kresling_bend_fe
 
     from ..payloads import fe_bend_payload
 
@@ -128,8 +128,8 @@ def _nonlinear(args, design, mesh: dict) -> tuple[dict, list[str], OSError | Non
     of ``--vtk``."""
     from mpi4py import MPI
 
-    from shell_fe.kresling_bend import DEFAULT_VERTEX_SIZE
-    from shell_fe.kresling_bend_nl import kresling_bend_fe_nonlinear
+    from shell_fe.kresling.bend import DEFAULT_VERTEX_SIZE
+    from shell_fe.kresling.bend_nl import kresling_bend_fe_nonlinear
 
     from ..payloads import fe_nonlinear_bend_payload
     from ._common import positive_mm

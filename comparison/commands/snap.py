@@ -1,7 +1,7 @@
 """``kresling snap``: axial snap-through of one module from state (1) toward (0).
 
 ``--model bar-hinge`` (default): :func:`bar_hinge.snap.axial_snap_through`.
-``--model shell-fe``: :func:`shell_fe.kresling_snap_nl.kresling_snap_fe` (displacement
+``--model shell-fe``: :func:`shell_fe.kresling.snap.kresling_snap_fe` (displacement
 control to a quarter of the stroke, then the arc length; ``docs/shell_fe_snap.md``).
 Under ``mpiexec -n 2 kresling snap --model shell-fe ...`` rank 0 prints.  An FE path that
 ends before the stroke (it turns back, or the arc length fails: every design so far) is
@@ -34,7 +34,7 @@ NAME = "snap"
 HELP = "axial snap-through force of a module (state 1 -> 0); forces in N"
 
 #: Default mesh size of the FE snap [mm] (strip_along = h / 2, one element across each
-#: half strip, graded to ``shell_fe.kresling_scene.DEFAULT_VERTEX_SIZE`` at the ring
+#: half strip, graded to ``shell_fe.kresling.scene.DEFAULT_VERTEX_SIZE`` at the ring
 #: vertices as the FE bend: F_snap of (8, 0.8, 30) changes by 0.55 % from h = 32 to 24 mm
 #: graded, by 11 % from ungraded to graded at h = 32 mm; docs/shell_fe_snap.md).
 DEFAULT_H_FE_MM = 32.0
@@ -177,7 +177,7 @@ def _run_fe(args: argparse.Namespace) -> int:
         if Path(args.checkpoint).suffix.lower() != ".npz":
             raise ValueError(f"--checkpoint must end in .npz, got {args.checkpoint!r}")
         check_output_file(args.checkpoint, "--checkpoint", resumable=True)
-        from shell_fe.snap_checkpoint import check_file
+        from shell_fe.continuation.checkpoint import check_file
 
         check_file(args.checkpoint)  # a file that cannot be resumed from: exit 2, no work
     from shell_fe.availability import require_fe
@@ -185,8 +185,8 @@ def _run_fe(args: argparse.Namespace) -> int:
     require_fe()
     from mpi4py import MPI
 
-    from shell_fe.kresling_scene import DEFAULT_VERTEX_SIZE
-    from shell_fe.kresling_snap_nl import FINE_MESH, kresling_snap_fe
+    from shell_fe.kresling.scene import DEFAULT_VERTEX_SIZE
+    from shell_fe.kresling.snap import FINE_MESH, kresling_snap_fe
 
     from ..cli import EXIT_NOT_CONVERGED
     from ..payloads import fe_snap_payload

@@ -389,7 +389,7 @@ def _check_study_parts(d: Mapping) -> None:
         if extra in d and seq not in d:
             raise _Invalid(f"{extra} without {seq}")
     if "along" in d and "along_levels" not in d:
-        from shell_fe.kresling_bend import MESH_LEVELS
+        from shell_fe.kresling.bend import MESH_LEVELS
 
         n = len(MESH_LEVELS["full"])
         if len(d["along"]) != n:

@@ -70,10 +70,10 @@ class ReportConfig:
         """The FE meshes of the Table: keyword arguments of ``kresling_bend_fe`` (SI).
 
         ``"full"`` and ``"quick"`` are the three-mesh sequences of
-        :data:`shell_fe.kresling_bend.MESH_LEVELS`; ``"coarse"`` is the first mesh of
+        :data:`shell_fe.kresling.bend.MESH_LEVELS`; ``"coarse"`` is the first mesh of
         ``"quick"`` alone (no extrapolation: the quick report shows trends only).
         """
-        from shell_fe.kresling_bend import MESH_LEVELS, mesh_level_kwargs
+        from shell_fe.kresling.bend import MESH_LEVELS, mesh_level_kwargs
 
         name = "quick" if self.fe_levels == "coarse" else self.fe_levels
         levels = [mesh_level_kwargs(level) for level in MESH_LEVELS[name]]

@@ -35,7 +35,7 @@ A scene file (lengths in mm, as on the command line)::
     [models.shell_fe]        # present = run the shell FE reference (bend cases only)
     h_mm = 2.0               # global mesh size, in [0.5, 100] mm (H_RANGE_MM)
     strip_width_mm = 1.0     # in [0.05 mm, the design's max_strip_width]
-    facet_bending_factor = 100.0   # optional, see shell_fe.kresling_bend.kresling_bend_fe
+    facet_bending_factor = 100.0   # optional, see shell_fe.kresling.bend.kresling_bend_fe
     min_elements_across = 2        # optional, in [1, 16]
     membrane = "bar"               # optional: "bar" or "isotropic" (bar sections only)
     sections = "bar"               # optional: "bar" (from the bar-hinge parameters) or

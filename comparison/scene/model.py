@@ -53,7 +53,7 @@ class BarHingeSettings:
 
 @dataclass(frozen=True)
 class ShellFESettings:
-    """Settings of the shell FE runs (passed to :func:`shell_fe.kresling_bend.kresling_bend_fe`),
+    """Settings of the shell FE runs (passed to :func:`shell_fe.kresling.bend.kresling_bend_fe`),
     SI.
 
     Attributes

@@ -45,7 +45,7 @@ _EXPERIMENT_KEYS = {"K_B1_Nm_per_rad", "K_B0_Nm_per_rad", "ratio"}
 _OUTPUT_KEYS = {"json", "csv", "vtk"}
 
 #: Accepted global FE mesh sizes [mm]: below 0.5 mm a module has millions of elements
-#: (the finest recommended level, :data:`shell_fe.kresling_bend.MESH_LEVELS`, is 4 mm).
+#: (the finest recommended level, :data:`shell_fe.kresling.bend.MESH_LEVELS`, is 4 mm).
 H_RANGE_MM = (0.5, 100.0)
 #: Largest number of triangles a global mesh size may ask for (surface area over the
 #: area of one equilateral triangle of side ``h_mm``): bounds ``h_mm`` from below for

@@ -60,7 +60,7 @@ def run_shell_fe_case(scene: Scene, case: Case) -> dict[str, Any] | None:
     """One shell-FE bend case (None for cases the FE model does not run)."""
     if case.test != "bend":
         return None
-    from shell_fe.kresling_bend import kresling_bend_fe
+    from shell_fe.kresling.bend import kresling_bend_fe
 
     from ..payloads import fe_bend_payload
 

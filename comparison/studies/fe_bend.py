@@ -1,7 +1,7 @@
 """The shell-FE bend as a cached study entry: one cache key format for every study.
 
 An entry is :func:`comparison.payloads.fe_bend_payload` of
-:func:`shell_fe.kresling_bend.kresling_bend_fe` (with the meshing time), so a run shared
+:func:`shell_fe.kresling.bend.kresling_bend_fe` (with the meshing time), so a run shared
 by two studies (the Table and the spot checks, say) is computed once.
 """
 
@@ -46,7 +46,7 @@ def fe_bend_entry(design: KreslingDesign, state: int, level: dict, w_mm: float, 
     **kwargs
         Further keyword arguments of ``kresling_bend_fe`` (stiffness, facet_bending_factor).
     """
-    from shell_fe.kresling_bend import kresling_bend_fe
+    from shell_fe.kresling.bend import kresling_bend_fe
 
     from ..payloads import fe_bend_payload
 
@@ -79,15 +79,15 @@ def fe_bend_nl_entry(
 ) -> dict:
     """One geometrically nonlinear FE bend to 5 mm as its JSON payload
     (:func:`comparison.payloads.fe_nonlinear_bend_payload`, plus ``timings_s``: the wall
-    time split of :attr:`shell_fe.kresling_bend_nl.FENonlinearBendResult.timings`)."""
-    from shell_fe.kresling_bend_nl import kresling_bend_fe_nonlinear
+    time split of :attr:`shell_fe.kresling.bend_nl.FENonlinearBendResult.timings`)."""
+    from shell_fe.kresling.bend_nl import kresling_bend_fe_nonlinear
 
     from ..payloads import fe_nonlinear_bend_payload
 
     r = kresling_bend_fe_nonlinear(design, state, n_steps=n_steps, strip_width=w_mm * 1e-3, **level)
     vertex = level.get("vertex_size", "auto")
     if vertex == "auto":
-        from shell_fe.kresling_bend import DEFAULT_VERTEX_SIZE
+        from shell_fe.kresling.bend import DEFAULT_VERTEX_SIZE
 
         vertex = DEFAULT_VERTEX_SIZE
     payload = fe_nonlinear_bend_payload(r, strip_along=level.get("strip_along"), vertex_size=vertex)

@@ -93,7 +93,7 @@ def scene_kwargs(stored: Mapping) -> dict:
     :func:`drilling`) and ``allow_partial``."""
     from dataclasses import replace
 
-    from shell_fe.kresling_snap_nl import SNAP_OPTIONS
+    from shell_fe.kresling.snap import SNAP_OPTIONS
 
     vs = stored["vertex_size_mm"]
     kwargs = {
@@ -119,7 +119,7 @@ def prefix_run(design, stored: Mapping):
     :func:`scene_kwargs`).  Returns the ``FESnapResult``."""
     from dataclasses import replace
 
-    from shell_fe.kresling_snap_nl import default_arc_options, kresling_snap_fe
+    from shell_fe.kresling.snap import default_arc_options, kresling_snap_fe
 
     arc = replace(default_arc_options(), max_steps=PREFIX_ARC_STEPS)
     return kresling_snap_fe(design, arc=arc, **scene_kwargs(stored))
@@ -133,7 +133,7 @@ def whole_path_kwargs(stored: Mapping) -> dict:
     import inspect
     from dataclasses import replace
 
-    from shell_fe.kresling_snap_nl import default_arc_options, kresling_snap_fe
+    from shell_fe.kresling.snap import default_arc_options, kresling_snap_fe
 
     arc = default_arc_options()
     switches = inspect.signature(kresling_snap_fe).parameters["max_switches"].default

@@ -1,11 +1,11 @@
 """The specimen model of the shell FE and the gap ledger from the bar-hinge model to it.
 
 Three studies on the four designs of :data:`bar_hinge.design.TABLE_DESIGNS`, both states,
-every FE run the *linear* FE (:func:`shell_fe.kresling_bend.kresling_bend_fe`) through the
+every FE run the *linear* FE (:func:`shell_fe.kresling.bend.kresling_bend_fe`) through the
 cache (:func:`.fe_bend.fe_bend_cached`); ``docs/specimen.md`` has the tables and the
 reasons:
 
-* :func:`specimen_table` - K_B with :class:`shell_fe.specimen.SpecimenSections` and a band
+* :func:`specimen_table` - K_B with :class:`shell_fe.kresling.specimen.SpecimenSections` and a band
   from one-at-a-time extremes of ``k_c``, ``E``, the density (the thickness) and the
   perforation factor; whether each experimental mean lies inside its band.
 * :func:`calibration` - one scalar per model fitted once over the 8 experimental K_B
@@ -119,7 +119,7 @@ def specimen_level() -> dict:
     """The mesh of the specimen runs: the coarse level ``(16, 8, 1)`` of
     ``MESH_LEVELS["full"]`` (graded), 1-1.5 % above the extrapolated K_B with the bar
     sections (``docs/shell_fe.md``)."""
-    from shell_fe.kresling_bend import MESH_LEVELS, mesh_level_kwargs
+    from shell_fe.kresling.bend import MESH_LEVELS, mesh_level_kwargs
 
     return mesh_level_kwargs(MESH_LEVELS["full"][0])
 
@@ -155,7 +155,7 @@ def specimen_table(
     (``K_B_<name>_<low|high>_Nm_per_rad``), the experimental mean and sd, ``exp_inside_band``
     and ``rel_to_exp`` (nominal / experiment - 1).
     """
-    from shell_fe.specimen import SpecimenSections
+    from shell_fe.kresling.specimen import SpecimenSections
 
     level, nominal = specimen_level(), SpecimenSections()
     rows = []
@@ -253,7 +253,7 @@ def calibration(
     import numpy as np
     from scipy.interpolate import PchipInterpolator
 
-    from shell_fe.specimen import SpecimenSections
+    from shell_fe.kresling.specimen import SpecimenSections
 
     level = specimen_level()
     by_label = {design_label(*k): k for k in designs}
@@ -369,7 +369,7 @@ def ledger(
     Returns one row per design and state: ``K_B_<step>_Nm_per_rad`` for every step,
     ``share_<step>`` (steps after the first), ``total_ln_change``, ``largest_step``.
     """
-    from shell_fe.specimen import SpecimenSections
+    from shell_fe.kresling.specimen import SpecimenSections
 
     level = specimen_level()
     coarse = dict(COARSEST_LEVEL)

@@ -48,7 +48,7 @@ def test_bar_hinge_snap_refuses_fe_options(capsys):
 
 
 def test_fe_snap_fine_runs_on_the_mesh_of_the_error_estimate(capsys, monkeypatch):
-    import shell_fe.kresling_snap_nl as mod
+    import shell_fe.kresling.snap as mod
 
     seen = {}
 
@@ -67,7 +67,7 @@ def test_fe_snap_fine_runs_on_the_mesh_of_the_error_estimate(capsys, monkeypatch
 
 
 def _stand_in(complete=True, **kw):
-    from shell_fe.kresling_snap_nl import REGIONS, SNAP_OPTIONS, TERMS, FESnapResult, SnapEnergy
+    from shell_fe.kresling.snap import REGIONS, SNAP_OPTIONS, TERMS, FESnapResult, SnapEnergy
 
     u = np.linspace(0.0, 0.1, 5)
     force = np.array([0.0, 2.0, 1.0, -0.5, 0.5])
@@ -97,7 +97,7 @@ def _stand_in(complete=True, **kw):
 
 
 def test_fe_snap_json_keys(capsys, monkeypatch):
-    import shell_fe.kresling_snap_nl as mod
+    import shell_fe.kresling.snap as mod
 
     monkeypatch.setattr(mod, "kresling_snap_fe", lambda design, **kw: _stand_in(**kw))
     assert main(["snap", "--model", "shell-fe", *DESIGN, "--h", "8", "--json"]) == 0
@@ -109,14 +109,14 @@ def test_fe_snap_json_keys(capsys, monkeypatch):
     assert payload["h_mm"] == pytest.approx(8.0)
     assert payload["u_state0_mm"] == pytest.approx(87.5)
     assert payload["branch_switches"] == []  # the stand-in made no switch
-    from shell_fe.kresling_snap_nl import SNAP_OPTIONS
+    from shell_fe.kresling.snap import SNAP_OPTIONS
 
     assert payload["drilling_factor"] == SNAP_OPTIONS.drilling_factor
     assert payload["drilling_length"] == SNAP_OPTIONS.drilling_length
 
 
 def test_fe_snap_not_converged_exit_3(capsys, monkeypatch):
-    import shell_fe.kresling_snap_nl as mod
+    import shell_fe.kresling.snap as mod
     from shell_fe import SolverError
 
     def fail(design, **kw):
@@ -130,7 +130,7 @@ def test_fe_snap_not_converged_exit_3(capsys, monkeypatch):
 
 
 def test_fe_snap_partial_path_printed_and_exit_3(capsys, monkeypatch):
-    import shell_fe.kresling_snap_nl as mod
+    import shell_fe.kresling.snap as mod
 
     monkeypatch.setattr(
         mod, "kresling_snap_fe", lambda design, **kw: _stand_in(complete=False, **kw)

@@ -20,7 +20,7 @@ pytestmark = pytest.mark.fe
 
 @pytest.fixture(scope="module")
 def both_models():
-    from shell_fe.kresling_bend import MESH_LEVELS, kresling_bend_fe, mesh_level_kwargs
+    from shell_fe.kresling.bend import MESH_LEVELS, kresling_bend_fe, mesh_level_kwargs
 
     level = mesh_level_kwargs(MESH_LEVELS["full"][0])
     out = {}

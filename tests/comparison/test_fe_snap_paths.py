@@ -57,7 +57,7 @@ def test_stored_path_summary_follows_from_its_path(key):
     """F_snap, F_min, bistability and u_state0 of every stored file are those of its own
     force-shortening path (snap_summary), and its states are stable except isolated ones
     (each followed by a stable state at the same shortening: a branch switch)."""
-    from shell_fe.kresling_snap_nl import snap_summary
+    from shell_fe.kresling.snap import snap_summary
 
     s = stored_paths()[key]
     u, F = np.array(s["u_mm"]), np.array(s["F_N"])
@@ -82,7 +82,7 @@ def test_the_report_designs_have_stored_paths():
     drilling penalty, and (8, 0.8, 30) its fine-mesh path."""
     from comparison.report.sections.snap import DESIGNS, FE_MESHES
     from comparison.studies.fe_snap_paths import drilling
-    from shell_fe.kresling_snap_nl import SNAP_OPTIONS
+    from shell_fe.kresling.snap import SNAP_OPTIONS
 
     have = stored_paths()
     assert STORE_DIR.is_dir()
@@ -123,7 +123,7 @@ def test_scene_kwargs_carry_the_stored_drilling_penalty():
     none was computed before ``drilling_length`` existed, with the cell diameter and a
     factor of 1, and gets those, whatever the snap's default is now."""
     from comparison.studies.fe_snap_paths import scene_kwargs
-    from shell_fe.kresling_snap_nl import SNAP_OPTIONS
+    from shell_fe.kresling.snap import SNAP_OPTIONS
 
     mesh = dict(h_mm=48.0, strip_width_mm=1.0, vertex_size_mm=0.0625, n_steps=20,
                 stroke_factor=1.1)  # fmt: skip

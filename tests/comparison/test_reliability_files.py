@@ -572,7 +572,7 @@ def test_fe_bend_vtk_full_disk_prints_K_B_then_fails_on_the_file(tmp_path, capsy
 
 
 def _nonlinear_result():
-    from shell_fe.kresling_bend_nl import FENonlinearBendResult
+    from shell_fe.kresling.bend_nl import FENonlinearBendResult
 
     y = np.array([0.0, 1e-3, 2e-3])
     L = 0.11
@@ -599,7 +599,7 @@ def _nonlinear_result():
 
 @pytest.mark.fe
 def test_fe_nonlinear_bend_vtk_not_written_prints_the_result_first(tmp_path, capsys, monkeypatch):
-    import shell_fe.kresling_bend_nl as mod
+    import shell_fe.kresling.bend_nl as mod
     from meshes.files import OutputNotWritten
 
     out = tmp_path / "out.pvd"
@@ -622,7 +622,7 @@ def test_fe_nonlinear_bend_vtk_not_written_prints_the_result_first(tmp_path, cap
 
 
 def _snap_result():
-    from shell_fe.kresling_snap_nl import REGIONS, SNAP_OPTIONS, TERMS, FESnapResult, SnapEnergy
+    from shell_fe.kresling.snap import REGIONS, SNAP_OPTIONS, TERMS, FESnapResult, SnapEnergy
 
     u = np.linspace(0.0, 0.1, 5)
     return FESnapResult(
@@ -652,7 +652,7 @@ def _snap_result():
 
 @pytest.mark.fe
 def test_fe_snap_vtk_not_written_prints_the_result_first(tmp_path, capsys, monkeypatch):
-    import shell_fe.kresling_snap_nl as mod
+    import shell_fe.kresling.snap as mod
     from meshes.files import OutputNotWritten
 
     out = tmp_path / "snap.pvd"
@@ -694,7 +694,7 @@ def _checkpoint_arrays(n: int) -> dict[str, np.ndarray]:
 def test_snap_checkpoint_full_disk_keeps_the_previous_checkpoint(full_disk):
     from mpi4py import MPI
 
-    from shell_fe import snap_checkpoint
+    from shell_fe.continuation import checkpoint as snap_checkpoint
 
     with full_disk(20_000) as d:
         path = d / "c.npz"
@@ -710,8 +710,8 @@ def test_snap_checkpoint_full_disk_keeps_the_previous_checkpoint(full_disk):
 def test_fe_snap_checkpoint_full_disk_one_line(full_disk, capsys, monkeypatch):
     from mpi4py import MPI
 
-    import shell_fe.kresling_snap_nl as mod
-    from shell_fe import snap_checkpoint
+    import shell_fe.kresling.snap as mod
+    from shell_fe.continuation import checkpoint as snap_checkpoint
 
     def snap_writing_its_checkpoint(design, checkpoint, **kw):
         snap_checkpoint.write(MPI.COMM_WORLD, checkpoint, **_checkpoint_arrays(100_000))

@@ -41,7 +41,11 @@ def test_scene_sections_parsed():
     [
         ('sections = "paper"', "models.shell_fe.sections", "'bar' or 'specimen'"),
         ("sections = 1", "models.shell_fe.sections", "'bar' or 'specimen'"),
-        ('sections = "specimen"\nmembrane = "bar"', "models.shell_fe.membrane", "bar' only"),
+        (
+            'sections = "specimen"\nmembrane = "bar"',
+            "models.shell_fe.membrane",
+            "bar' only",
+        ),
     ],
 )
 def test_scene_sections_refused_at_parse_time(extra, key, match):

@@ -102,7 +102,7 @@ def test_ledger_step_2_is_within_the_bound_of_the_bar_hinge_tangent(key, state):
 
     from bar_hinge.bend import three_point_bend
     from bar_hinge.design import KreslingDesign
-    from shell_fe.kresling_bend import kresling_bend_fe
+    from shell_fe.kresling.bend import kresling_bend_fe
 
     N, lam, L0 = key
     d = KreslingDesign.from_mm(N, 30.0, L0, lam)

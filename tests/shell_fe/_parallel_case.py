@@ -6,14 +6,14 @@ import json
 
 import dolfinx_solver  # noqa: F401
 
-from shell_fe.verification import pinched_cylinder, pinched_hemisphere, scordelis_lo
+from shell_fe.verification.linear import pinched_cylinder, pinched_hemisphere, scordelis_lo
 
 
 def main() -> None:
     from mpi4py import MPI
 
     from bar_hinge.design import KreslingDesign
-    from shell_fe.kresling_bend import kresling_bend_fe
+    from shell_fe.kresling.bend import kresling_bend_fe
 
     a = scordelis_lo(6)
     b = pinched_cylinder(8)

@@ -1,5 +1,5 @@
 """Run by test_snap_checkpoint.py, serially and under mpiexec: the cell tables of
-:mod:`shell_fe.snap_checkpoint` on a small shell mesh (``tables``), and a Kresling FE snap
+:mod:`shell_fe.continuation.checkpoint` on a small shell mesh (``tables``), and a Kresling FE snap
 resumed from a checkpoint given on the command line (``resume``); rank 0 prints JSON."""
 
 from __future__ import annotations
@@ -16,8 +16,8 @@ SNAP = dict(stroke_factor=0.62, n_steps=20, h=48e-3, strip_along=24e-3, vertex_s
 
 
 def _space():
-    from shell_fe.mesh import mesh_from_arrays
-    from shell_fe.model import ShellOptions, function_space
+    from shell_fe.problem.linear import ShellOptions, function_space
+    from shell_fe.problem.mesh import mesh_from_arrays
 
     n = 6
     x, y = np.meshgrid(np.linspace(0.0, 1.0, n + 1), np.linspace(0.0, 0.5, n + 1))
@@ -33,7 +33,7 @@ def tables() -> dict:
     trip, and what a table with two rows swapped or of another shape does."""
     from dolfinx import fem
 
-    from shell_fe.snap_checkpoint import CellTable
+    from shell_fe.continuation.checkpoint import CellTable
 
     V = _space()
     f = fem.Function(V)
@@ -77,7 +77,7 @@ def resume(checkpoint: str, max_steps: int) -> dict:
     from dataclasses import replace
 
     from bar_hinge.design import KreslingDesign
-    from shell_fe.kresling_snap_nl import default_arc_options, kresling_snap_fe
+    from shell_fe.kresling.snap import default_arc_options, kresling_snap_fe
 
     r = kresling_snap_fe(
         KreslingDesign.from_mm(8, 30.0, 30.0, 0.8),

@@ -15,7 +15,7 @@ def prefix() -> dict:
     from dataclasses import replace
 
     from bar_hinge.design import KreslingDesign
-    from shell_fe.kresling_snap_nl import default_arc_options, kresling_snap_fe
+    from shell_fe.kresling.snap import default_arc_options, kresling_snap_fe
 
     r = kresling_snap_fe(
         KreslingDesign.from_mm(8, 30.0, 30.0, 0.8),

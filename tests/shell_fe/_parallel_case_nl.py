@@ -11,8 +11,8 @@ def main() -> None:
     from mpi4py import MPI
 
     from bar_hinge.design import KreslingDesign
-    from shell_fe.kresling_bend_nl import kresling_bend_fe_nonlinear
-    from shell_fe.verification_nl import cantilever_end_shear
+    from shell_fe.kresling.bend_nl import kresling_bend_fe_nonlinear
+    from shell_fe.verification.nonlinear import cantilever_end_shear
 
     k = kresling_bend_fe_nonlinear(
         KreslingDesign.from_mm(8, 30, 30, 0.8),

@@ -7,8 +7,8 @@ import json
 import dolfinx_solver  # noqa: F401
 from mpi4py import MPI
 
-from shell_fe.path_following import ArcLengthOptions
-from shell_fe.verification_snap import hinged_roof
+from shell_fe.continuation.arc_length import ArcLengthOptions
+from shell_fe.verification.snap import hinged_roof
 
 r = hinged_roof(
     8, 8, 6.35, w_max=30.0, arc_length=0.25, arc=ArcLengthOptions(1.0, max_arc_factor=2.0)

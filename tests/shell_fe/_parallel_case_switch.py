@@ -18,10 +18,10 @@ def strip(factor: float = 2.5, n: int = 16):
     """The hinged flat strip (L = 1, B = 0.1, t = 0.01, E = 1e6, nu = 0; n x 2 quads)
     shortened by ``factor`` times the critical shortening, the flat state an equilibrium
     (no imperfection): its NonlinearShell."""
-    from shell_fe.material import ShellMaterial
-    from shell_fe.nonlinear import NewtonOptions, NonlinearShell
-    from shell_fe.spec import Fix, on_marker
-    from shell_fe.verification import grid_mesh
+    from shell_fe.element.material import ShellMaterial
+    from shell_fe.problem.nonlinear import NewtonOptions, NonlinearShell
+    from shell_fe.problem.spec import Fix, on_marker
+    from shell_fe.verification.linear import grid_mesh
 
     x = np.linspace(0.0, L, n + 1)
     y = np.linspace(0.0, B, 3)
@@ -45,7 +45,7 @@ def switch_case(factor: float = 2.5, n: int = 16) -> dict:
     """The strip shortened ``factor`` times critically: negative pivots, the two lowest
     scaled eigenvalues, and after the descent along the lowest mode the axial force, the
     largest transverse displacement, the pivots and the energies."""
-    from shell_fe.branch_switching import descend_to_stable, lowest_eigenpairs
+    from shell_fe.continuation.branch_switching import descend_to_stable, lowest_eigenpairs
 
     prob = strip(factor, n)
     neg = prob.negative_pivots()

@@ -13,7 +13,7 @@ pytest.importorskip("dolfinx_solver")
 import dolfinx_solver  # noqa: F401
 
 from shell_fe import ShellOptions
-from shell_fe.verification import pinched_cylinder, scordelis_lo
+from shell_fe.verification.linear import pinched_cylinder, scordelis_lo
 
 EXACT = ShellOptions(membrane_integration="full")
 #: Converged pinched-cylinder value of the Reissner-Mindlin model (n = 128, both treatments

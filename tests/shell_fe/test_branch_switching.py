@@ -1,6 +1,6 @@
-"""Branch switching (``shell_fe.branch_switching``) on a buckled strip: the eigenpairs of
-the tangent against a dense solve, their signs against the MUMPS inertia, and the energy
-descent from the unstable flat state to the stable buckled one (the Euler load)."""
+"""Branch switching (``shell_fe.continuation.branch_switching``) on a buckled strip: the
+eigenpairs of the tangent against a dense solve, their signs against the MUMPS inertia, and
+the energy descent from the unstable flat state to the stable buckled one (the Euler load)."""
 
 from __future__ import annotations
 
@@ -39,7 +39,7 @@ def test_eigenpairs_match_dense_and_inertia():
     """Shortened 2.5 x critical: mode 1 (eps_cr) unstable, mode 2 (4 eps_cr) stable; the
     lowest generalized eigenvalues equal the dense ones (1e-6) and the negative ones are as
     many as the negative pivots (1)."""
-    from shell_fe.branch_switching import lowest_eigenpairs
+    from shell_fe.continuation.branch_switching import lowest_eigenpairs
 
     prob = _strip(2.5)
     neg = prob.negative_pivots()
@@ -60,7 +60,7 @@ def test_descent_reaches_the_buckled_stable_state():
     pivots) of lower energy whose axial force is the Euler load (the flat state carries
     2.5 P_cr; the elastica's post-buckling rise at this shortening is 1e-4 relative; the
     16 x 2 mesh: within 2 %)."""
-    from shell_fe.branch_switching import descend_to_stable, lowest_eigenpairs
+    from shell_fe.continuation.branch_switching import descend_to_stable, lowest_eigenpairs
 
     prob = _strip(2.5)
     p_cr = math.pi**2 * E * B * T**3 / 12 / L**2
@@ -86,7 +86,7 @@ def test_descents_share_one_shifted_solver_and_compute_the_same_states():
     """The descents of a problem factorize in its :meth:`NonlinearShell.shifted_solver`,
     kept from one descent to the next (MUMPS's analysis done once); the same descent again,
     and once more with a new solver, gives the same state bit for bit."""
-    from shell_fe.branch_switching import descend_to_stable, lowest_eigenpairs
+    from shell_fe.continuation.branch_switching import descend_to_stable, lowest_eigenpairs
 
     prob = _strip(2.5)
     eig = lowest_eigenpairs(prob, 2)
@@ -116,8 +116,8 @@ def test_chord_steps_reach_the_same_stable_state(monkeypatch):
     1e-6, energy to 1e-9, both stable; with them it reuses factorizations and needs fewer
     of its own (measured: 9 factorizations; 8 and 10 chord iterations; the forces 4e-9
     apart)."""
-    from shell_fe import branch_switching
-    from shell_fe.branch_switching import descend_to_stable, lowest_eigenpairs
+    from shell_fe.continuation import branch_switching
+    from shell_fe.continuation.branch_switching import descend_to_stable, lowest_eigenpairs
 
     out = {}
     for chord in (0, 2):
@@ -148,8 +148,8 @@ def test_descent_accepts_a_state_settled_at_the_round_off_floor(monkeypatch):
     converge in 60 iterations (on graded h = 32 mm of the FE snap, where the round-off of the
     residual is above ``1e-9 |f_int|`` near state (0), such descents needed 7-101
     iterations; with the acceptance the last 4.74 mm took 55 iterations in 11 steps)."""
-    from shell_fe import branch_switching
-    from shell_fe.branch_switching import descend_to_stable, lowest_eigenpairs
+    from shell_fe.continuation import branch_switching
+    from shell_fe.continuation.branch_switching import descend_to_stable, lowest_eigenpairs
 
     out = {}
     for name, rtol, settled in (("plain", 1e-9, 1e-9), ("floor", 1e-30, 1e-9),
@@ -181,7 +181,7 @@ def test_switch_after_a_failed_step_perturbs_only_when_the_plain_descent_fails()
     flat strip past its critical shortening (an equilibrium, unstable): the plain descent
     ends at that saddle, so the eigenpairs at the state are computed then and the
     perturbed descent reaches the buckled stable state."""
-    from shell_fe.kresling_snap_nl import _switch_branch
+    from shell_fe.kresling.snap import _switch_branch
 
     prob = _strip(2.5)
     record = _switch_branch(

@@ -9,13 +9,13 @@ along the strips, one element across each half strip), which is the one level of
 of the quick report; strip width 1 mm, the other arguments the Table's (defaults: graded
 to ``DEFAULT_VERTEX_SIZE`` at the ring vertices, two modules, the bar membrane).
 
-* Linear (:func:`shell_fe.kresling_bend.kresling_bend_fe`): all four Table designs at
+* Linear (:func:`shell_fe.kresling.bend.kresling_bend_fe`): all four Table designs at
   both states (8 cases, 1-7 s each on the shared machine, 19-41 s in all; 58827-125133
   DOFs; all but the two of (4, 0.7, 30), 1-3 s each, marked slow).  K_B from
   0.105 N m/rad ((10, 0.9, 15), state 0) to 2.48 N m/rad ((10, 0.9, 15), state 1).
   Pinned: K_B, the lateral stiffness, the module length, the DOF and triangle counts,
   the mesh sizes of the result, and the strain energy shares per group and per term.
-* Nonlinear (:func:`shell_fe.kresling_bend_nl.kresling_bend_fe_nonlinear`, ``NL_STEPS``
+* Nonlinear (:func:`shell_fe.kresling.bend_nl.kresling_bend_fe_nonlinear`, ``NL_STEPS``
   = 4 push steps to 5 mm): (4, 0.7, 30) at both states only.  Measured on this mesh
   before choosing: 16 s (state 0) and 28 s (state 1) for (4, 0.7, 30), 27 s and 44 s
   for (8, 0.8, 30); the eight cases would take 4-5 minutes, so the cheapest design (the
@@ -83,7 +83,7 @@ NONLINEAR = [k for k, c in CASES.items() if c["kind"] == "nonlinear"]
 
 HEADER = {
     "what": "characterisation of the Table's coarse-mesh FE K_B "
-    "(shell_fe.kresling_bend.kresling_bend_fe, shell_fe.kresling_bend_nl."
+    "(shell_fe.kresling.bend.kresling_bend_fe, shell_fe.kresling.bend_nl."
     "kresling_bend_fe_nonlinear), serial; SI units",
     "written_by": "tests/shell_fe/test_characterisation_bend.py (KRESLING_REGENERATE=1)",
     "rtol": 1e-8,
@@ -142,10 +142,10 @@ def _compute(case: dict) -> dict:
 
     design = KreslingDesign.from_mm(**case["design_mm"])
     if case["kind"] == "linear":
-        from shell_fe.kresling_bend import kresling_bend_fe
+        from shell_fe.kresling.bend import kresling_bend_fe
 
         return _linear_record(kresling_bend_fe(design, case["state"], **case["settings"]))
-    from shell_fe.kresling_bend_nl import kresling_bend_fe_nonlinear
+    from shell_fe.kresling.bend_nl import kresling_bend_fe_nonlinear
 
     r = kresling_bend_fe_nonlinear(design, case["state"], **case["settings"])
     return _nonlinear_record(r)

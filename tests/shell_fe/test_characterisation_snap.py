@@ -1,7 +1,7 @@
 """Characterisation of the coarse-mesh FE snap-through: today's paths pinned at 1e-8.
 
 The reference for the planned redesign of ``shell_fe`` (the code moved, the results
-unchanged): :func:`shell_fe.kresling_snap_nl.kresling_snap_fe` (the function behind
+unchanged): :func:`shell_fe.kresling.snap.kresling_snap_fe` (the function behind
 ``kresling snap --model shell-fe``) on the coarse mesh of the existing snap tests
 (``test_path_following.py``: h = 48 mm, 24 mm along the crease strips, one element
 across each half strip, *ungraded*), the default method (displacement control to 0.1 of
@@ -18,7 +18,7 @@ here.  Two designs, two kinds of branch switch:
   switch after a loss of stability (2 negative pivots at 22.2 mm, the eigenvalues
   recorded, 2.15 -> 1.80 N), F_min 1.245 N.  13-19 s.
 
-Pinned, from the public :class:`shell_fe.kresling_snap_nl.FESnapResult`: u [m], F [N],
+Pinned, from the public :class:`shell_fe.kresling.snap.FESnapResult`: u [m], F [N],
 the negative pivots and the strain energy by region and term [J] at every state; F_snap,
 u_snap, F_min, u_state0, bistable, the stroke; the state, step, iteration and cut-back
 counts, the DOFs, the method and ending strings; the shell options of the run; every
@@ -91,7 +91,7 @@ CASES = {
 
 HEADER = {
     "what": "characterisation of the coarse-mesh FE snap-through "
-    "(shell_fe.kresling_snap_nl.kresling_snap_fe), serial; SI units",
+    "(shell_fe.kresling.snap.kresling_snap_fe), serial; SI units",
     "written_by": "tests/shell_fe/test_characterisation_snap.py (KRESLING_REGENERATE=1)",
     "rtol": 1e-8,
 }
@@ -133,7 +133,7 @@ def _record(r) -> dict:
 def _compute(case: dict) -> dict:
     """Run ``case`` (a :data:`CASES` entry) and record it."""
     from bar_hinge.design import KreslingDesign
-    from shell_fe.kresling_snap_nl import kresling_snap_fe
+    from shell_fe.kresling.snap import kresling_snap_fe
 
     design = KreslingDesign.from_mm(**case["design_mm"])
     return _record(kresling_snap_fe(design, **case["settings"]))

@@ -1,5 +1,5 @@
 """The step control of the FE snap's continuation past a loss of stability
-(``_DisplacementSteps`` of :mod:`shell_fe.kresling_snap_nl`), on a model of a fold.
+(``_DisplacementSteps`` of :mod:`shell_fe.kresling.snap`), on a model of a fold.
 
 The continuation's energy descent is replaced by a model with a known fold of the followed
 branch at ``FOLD``: below it a stable state is near the predictor (the descent converges
@@ -18,8 +18,8 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from shell_fe import branch_switching
-from shell_fe.kresling_snap_nl import JUMP_ITERATIONS, STEP_ITERATIONS, _DisplacementSteps
+from shell_fe.continuation import branch_switching
+from shell_fe.kresling.snap import JUMP_ITERATIONS, STEP_ITERATIONS, _DisplacementSteps
 
 FOLD = 0.537
 FALL_ITERATIONS = 50

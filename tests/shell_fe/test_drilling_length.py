@@ -50,7 +50,7 @@ def test_drilling_length_integrates_to_the_triangles_diameter_or_height(kind):
     import ufl
     from dolfinx import fem
 
-    from shell_fe.forms import drilling_length
+    from shell_fe.element.forms import drilling_length
 
     pts, tris = _triangles()
     msh = mesh_from_arrays(pts, tris).mesh
@@ -93,8 +93,8 @@ def test_the_nonlinear_drilling_energy_uses_the_same_length():
     """The nonlinear drilling strain of ``theta = c n`` (``u = 0``) is ``-sin c``."""
     from dolfinx import fem
 
-    from shell_fe.model import function_space, shell_fields
-    from shell_fe.nonlinear_kinematics import nonlinear_energy
+    from shell_fe.element.kinematics import nonlinear_energy
+    from shell_fe.problem.linear import function_space, shell_fields
 
     pts, tris = _triangles()
     pts, tris = pts[:3], tris[:1]

@@ -19,8 +19,8 @@ import dolfinx_solver  # noqa: F401
 
 from bar_hinge.design import KreslingDesign
 from bar_hinge.kresling import KreslingStiffness
-from shell_fe.kresling_bend import kresling_bend_fe, richardson
-from shell_fe.kresling_sections import kresling_sections
+from shell_fe.kresling.bend import kresling_bend_fe, richardson
+from shell_fe.kresling.sections import kresling_sections
 
 DESIGNS = ((8, 0.8, 30), (8, 0.8, 15), (4, 0.7, 30), (10, 0.9, 15))
 
@@ -192,7 +192,7 @@ def test_slit_tip_grading_converges_not_log_divergent():
 def test_fe_bend_result_fields_are_si_without_unit_suffixes():
     import dataclasses
 
-    from shell_fe.kresling_bend import FEBendResult
+    from shell_fe.kresling.bend import FEBendResult
 
     names = [f.name for f in dataclasses.fields(FEBendResult)]
     assert {
@@ -274,8 +274,8 @@ def test_cholesky_factorization_gives_the_lu_bend():
     the LU values to round-off; a bad value or a non-MUMPS package is refused."""
     from dataclasses import replace
 
-    from shell_fe.kresling_bend import KRESLING_OPTIONS
-    from shell_fe.model import ShellOptions
+    from shell_fe.kresling.bend import KRESLING_OPTIONS
+    from shell_fe.problem.linear import ShellOptions
 
     d = KreslingDesign.from_mm(4, 30, 30, 0.7)
     kw = {"h": 24e-3, "strip_along": 12e-3, "min_elements_across": 2}
@@ -299,8 +299,8 @@ def test_cholesky_factorization_is_used_by_the_direct_solve():
     from petsc4py import PETSc
 
     from shell_fe import SolverError
-    from shell_fe.model import ShellOptions
-    from shell_fe.solve import direct_solve
+    from shell_fe.linalg.solve import direct_solve
+    from shell_fe.problem.linear import ShellOptions
 
     A = PETSc.Mat().createAIJ([2, 2], nnz=2, comm=MPI.COMM_SELF)
     for i, j, v in ((0, 0, 2.0), (0, 1, 1.0), (1, 1, 2.0)):

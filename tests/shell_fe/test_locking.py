@@ -16,8 +16,8 @@ pytest.importorskip("dolfinx_solver")
 import dolfinx_solver  # noqa: F401
 
 from shell_fe import ShellMaterial, ShellOptions, mesh_from_arrays
-from shell_fe.model import stiffness_matrix
-from shell_fe.verification import (
+from shell_fe.problem.linear import stiffness_matrix
+from shell_fe.verification.linear import (
     cylinder_patch_mesh,
     pinched_hemisphere,
     raasch_hook,

@@ -12,7 +12,7 @@ pytest.importorskip("dolfinx_solver")
 import dolfinx_solver  # noqa: F401
 
 from shell_fe import ShellMaterial, mesh_from_arrays, strain_energy_of
-from shell_fe.membrane import (
+from shell_fe.element.membrane import (
     BarMembrane,
     bar_triangle_weights,
     isotropic_voigt,
@@ -124,7 +124,7 @@ def test_kresling_bar_membrane_tables():
     from bar_hinge.design import KreslingDesign
     from bar_hinge.kresling import KreslingStiffness, build_assembly
     from meshes.surface import MeshOptions, mesh_modules
-    from shell_fe.kresling_sections import bar_triangle_rigidities, kresling_bar_membrane
+    from shell_fe.kresling.sections import bar_triangle_rigidities, kresling_bar_membrane
 
     d = KreslingDesign.from_mm(8, 30, 30, 0.8)
     k = KreslingStiffness()

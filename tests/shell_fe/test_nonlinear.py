@@ -40,8 +40,8 @@ def _matrix_rel_diff(A, B) -> float:
 @pytest.mark.parametrize("membrane_integration", ["psri", "full"])
 def test_reference_tangent_is_the_linear_stiffness(membrane_integration):
     from shell_fe import ShellMaterial, ShellOptions
-    from shell_fe.model import stiffness_matrix
-    from shell_fe.nonlinear import NonlinearShell
+    from shell_fe.problem.linear import stiffness_matrix
+    from shell_fe.problem.nonlinear import NonlinearShell
 
     sm = _t_junction()
     mat = ShellMaterial(2e9, 0.3, 1e-3)
@@ -60,8 +60,8 @@ def test_rigid_motion_has_no_strain_energy():
     from mpi4py import MPI
 
     from shell_fe import ShellMaterial, ShellOptions
-    from shell_fe.model import function_space, shell_fields
-    from shell_fe.nonlinear import nonlinear_energy
+    from shell_fe.problem.linear import function_space, shell_fields
+    from shell_fe.problem.nonlinear import nonlinear_energy
 
     sm = _t_junction()
     opts = ShellOptions()
@@ -86,8 +86,8 @@ def test_rigid_motion_has_no_strain_energy():
 
 def test_kresling_tangent_equals_the_linear_K_B():
     from bar_hinge.design import KreslingDesign
-    from shell_fe.kresling_bend import KRESLING_OPTIONS, kresling_bend_fe, kresling_scene
-    from shell_fe.nonlinear import NonlinearShell
+    from shell_fe.kresling.bend import KRESLING_OPTIONS, kresling_bend_fe, kresling_scene
+    from shell_fe.problem.nonlinear import NonlinearShell
 
     d = KreslingDesign.from_mm(8, 30, 30, 0.8)
     kw = dict(h=24e-3, strip_width=3e-3, min_elements_across=1, strip_along=12e-3, vertex_size=None)
@@ -110,7 +110,7 @@ def test_kresling_tangent_equals_the_linear_K_B():
 
 def test_cantilever_end_shear_coarse():
     """16x1 mesh, 20 steps: within 0.5 % of Table 2a of Sze et al. (observed 0.2 %)."""
-    from shell_fe.verification_nl import cantilever_end_shear
+    from shell_fe.verification.nonlinear import cantilever_end_shear
 
     r = cantilever_end_shear(16, 1, n_steps=20)
     assert r.max_rel_error() < 5e-3
@@ -120,7 +120,7 @@ def test_cantilever_end_shear_coarse():
 def test_cantilever_rollup_coarse():
     """32x2 mesh, 17 steps to 0.85 M_max: tip within 0.5 % of L of the closed form (observed
     0.13 %), every converged state stable (the path raises otherwise)."""
-    from shell_fe.verification_nl import cantilever_rollup
+    from shell_fe.verification.nonlinear import cantilever_rollup
 
     r = cantilever_rollup(32, 2)
     assert r.max_rel_error() < 5e-3
@@ -131,7 +131,7 @@ def test_cantilever_rollup_coarse():
 def test_slit_annular_plate_coarse():
     """4x32 mesh, 40 steps: W_A and W_B within 12 % of Table 4a (10x80 S4R) at every level
     (observed 10.9 %; the mesh study of benchmarks/bench_shell_nonlinear.py converges)."""
-    from shell_fe.verification_nl import slit_annular_plate
+    from shell_fe.verification.nonlinear import slit_annular_plate
 
     r = slit_annular_plate(4, 32, n_steps=40)
     assert r.max_rel_error() < 0.12
@@ -139,8 +139,8 @@ def test_slit_annular_plate_coarse():
 
 def test_unfollowable_path_raises_with_step_iteration_and_residual():
     from shell_fe import SolverError
-    from shell_fe.nonlinear import NewtonOptions
-    from shell_fe.verification_nl import cantilever_end_shear
+    from shell_fe.problem.nonlinear import NewtonOptions
+    from shell_fe.verification.nonlinear import cantilever_end_shear
 
     with pytest.raises(SolverError, match=r"step 1/1 .*iteration 1, residual"):
         cantilever_end_shear(
@@ -149,7 +149,7 @@ def test_unfollowable_path_raises_with_step_iteration_and_residual():
 
 
 def test_newton_options_are_checked():
-    from shell_fe.nonlinear import NewtonOptions
+    from shell_fe.problem.nonlinear import NewtonOptions
 
     with pytest.raises(ValueError, match="n_steps"):
         NewtonOptions(n_steps=0)
@@ -169,7 +169,7 @@ def test_tangent_predictor_same_kresling_path_as_the_previous_start_without_cutb
     converged states of the previous start to 1e-8, with no cut-back and at most 5 Newton
     iterations per step (observed 4)."""
     from bar_hinge.design import KreslingDesign
-    from shell_fe.kresling_bend_nl import kresling_bend_fe_nonlinear
+    from shell_fe.kresling.bend_nl import kresling_bend_fe_nonlinear
 
     d = KreslingDesign.from_mm(8, 30, 30, 0.8)
     kw = dict(h=24e-3, strip_width=3e-3, min_elements_across=1, strip_along=12e-3, vertex_size=None)
@@ -188,8 +188,8 @@ def test_tangent_predictor_same_kresling_path_as_the_previous_start_without_cutb
 
 def test_tangent_predictor_without_stability_check_matches_secant():
     """8x1 end shear, stability check off (the predictor factorizes the tangent itself)."""
-    from shell_fe.nonlinear import NewtonOptions
-    from shell_fe.verification_nl import cantilever_end_shear
+    from shell_fe.problem.nonlinear import NewtonOptions
+    from shell_fe.verification.nonlinear import cantilever_end_shear
 
     opts = dict(check_stability=False)
     a = cantilever_end_shear(8, 1, n_steps=10, levels=(0.5, 1.0), newton=NewtonOptions(**opts))
@@ -201,7 +201,7 @@ def test_tangent_predictor_without_stability_check_matches_secant():
 
 
 def test_predictor_is_checked():
-    from shell_fe.nonlinear import NewtonOptions
+    from shell_fe.problem.nonlinear import NewtonOptions
 
     with pytest.raises(ValueError, match="predictor"):
         NewtonOptions(predictor="linear")
@@ -218,7 +218,7 @@ def test_compiler_options_change_the_forms_by_round_off_only():
 
     from shell_fe import ShellMaterial, ShellOptions
     from shell_fe.jit import NONLINEAR_JIT_OPTIONS, nonlinear_jit_options
-    from shell_fe.nonlinear import NonlinearShell, nonlinear_energy
+    from shell_fe.problem.nonlinear import NonlinearShell, nonlinear_energy
 
     flags = set(NONLINEAR_JIT_OPTIONS["cffi_extra_compile_args"])
     assert not flags & {"-ffast-math", "-ffinite-math-only", "-Ofast"}
@@ -262,7 +262,7 @@ def test_residual_and_force_norm_is_one_assembly_of_the_same_values():
     from dolfinx.fem import petsc as fpetsc
 
     from shell_fe import Fix, ShellMaterial, ShellOptions, SurfaceLoad, on_marker
-    from shell_fe.nonlinear import NonlinearShell
+    from shell_fe.problem.nonlinear import NonlinearShell
 
     sm = _t_junction()
     fixes = (Fix(on_marker(lambda x: np.isclose(x[1], 0.0)), "u", (0, 1, 2), 0.01),)

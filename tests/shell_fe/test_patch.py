@@ -23,7 +23,7 @@ from shell_fe import (
     solve_shell,
     strain_energy_of,
 )
-from shell_fe.verification import rectangle_mesh
+from shell_fe.verification.linear import rectangle_mesh
 
 
 def folded_mesh():
@@ -46,7 +46,7 @@ def folded_mesh():
 
 
 def test_local_frames_are_orthonormal_for_every_orientation():
-    from shell_fe.frames import local_frame
+    from shell_fe.element.frames import local_frame
 
     rng = np.random.default_rng(3)
     normals = np.vstack(

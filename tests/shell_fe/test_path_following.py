@@ -1,4 +1,4 @@
-"""Arc-length path following (shell_fe.path_following) on the hinged roof, and the FE snap.
+"""Arc-length path following (shell_fe.continuation.arc_length) on the hinged roof, and the FE snap.
 
 The roof of Sze, Liu & Lo (2004, section 3.6) on the coarse 8x8 full-panel mesh: the first
 limit point against the published one (measured: t = 6.35 within 0.03 % / 0.35 % in
@@ -13,9 +13,9 @@ import functools
 import numpy as np
 import pytest
 
-from shell_fe.kresling_snap_nl import kresling_snap_fe, snap_summary
-from shell_fe.path_following import ArcLengthOptions
-from shell_fe.verification_snap import hinged_roof
+from shell_fe.continuation.arc_length import ArcLengthOptions
+from shell_fe.kresling.snap import kresling_snap_fe, snap_summary
+from shell_fe.verification.snap import hinged_roof
 
 
 @functools.cache
@@ -50,7 +50,7 @@ def test_roof_thin_limit_point_with_the_snaps_drilling_length():
     from dataclasses import replace
 
     from shell_fe import ShellOptions
-    from shell_fe.kresling_snap_nl import SNAP_OPTIONS
+    from shell_fe.kresling.snap import SNAP_OPTIONS
 
     options = replace(ShellOptions(), drilling_length=SNAP_OPTIONS.drilling_length)
     r = hinged_roof(8, 8, 6.35, w_max=30.0, arc_length=0.25,
@@ -156,7 +156,7 @@ def test_snap_scene_meshes_the_strip_ends_it_is_given():
     """``strip_end`` reaches the mesh of the snap scene (and is refused without
     ``strip_along``, naming the parameter)."""
     from bar_hinge.design import KreslingDesign
-    from shell_fe.kresling_snap_nl import snap_scene
+    from shell_fe.kresling.snap import snap_scene
 
     d = KreslingDesign.from_mm(8, 30.0, 30.0, 0.8)
     kw = dict(h=48e-3, strip_width=1e-3, strip_along=24e-3, vertex_size=62.5e-6)
@@ -224,7 +224,7 @@ def test_kresling_fe_snap_resumes_from_checkpoint(tmp_path):
     from dataclasses import replace
 
     from bar_hinge.design import KreslingDesign
-    from shell_fe.kresling_snap_nl import default_arc_options
+    from shell_fe.kresling.snap import default_arc_options
 
     d = KreslingDesign.from_mm(8, 30.0, 30.0, 0.8)
     kw = dict(

@@ -1,4 +1,4 @@
-"""Checkpoints of the FE snap (:mod:`shell_fe.snap_checkpoint`): the state tables over the
+"""Checkpoints of the FE snap (:mod:`shell_fe.continuation.checkpoint`): the state tables over the
 input cells are the same on one rank and on two, put a state back exactly, refuse a table
 that does not fit the mesh; a checkpoint written serially resumes on two ranks and one
 written on two ranks resumes serially."""
@@ -41,7 +41,7 @@ def test_checkpoint_resumes_across_rank_counts(tmp_path):
     from dataclasses import replace
 
     from bar_hinge.design import KreslingDesign
-    from shell_fe.kresling_snap_nl import default_arc_options, kresling_snap_fe
+    from shell_fe.kresling.snap import default_arc_options, kresling_snap_fe
 
     case = load_case("_parallel_case_checkpoint")
     d = KreslingDesign.from_mm(8, 30.0, 30.0, 0.8)

@@ -1,4 +1,4 @@
-"""No FE snap checkpoint is taken on trust (:mod:`shell_fe.snap_checkpoint`).
+"""No FE snap checkpoint is taken on trust (:mod:`shell_fe.continuation.checkpoint`).
 
 A file cut short, one without an expected array, one of another format, and one whose
 arrays have another shape or type or hold a NaN or an infinity (the displacement history
@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 
 from comparison.cli import EXIT_USAGE, main
-from shell_fe.snap_checkpoint import ARRAYS, CheckpointError, check_file, load, read, write
+from shell_fe.continuation.checkpoint import ARRAYS, CheckpointError, check_file, load, read, write
 
 FINGERPRINT = "ab" * 32
 DESIGN = ["--N", "8", "--lam", "0.8", "--L0", "30"]
@@ -303,7 +303,7 @@ def written(tmp_path_factory):
     import dolfinx_solver  # noqa: F401
 
     from bar_hinge.design import KreslingDesign
-    from shell_fe.kresling_snap_nl import default_arc_options, kresling_snap_fe
+    from shell_fe.kresling.snap import default_arc_options, kresling_snap_fe
 
     design = KreslingDesign.from_mm(8, 30.0, 30.0, 0.8)
     path = tmp_path_factory.mktemp("ck") / "snap.npz"
@@ -313,7 +313,7 @@ def written(tmp_path_factory):
 
 
 def test_the_snap_resumes_only_from_a_sound_checkpoint(written, tmp_path):
-    from shell_fe.kresling_snap_nl import kresling_snap_fe
+    from shell_fe.kresling.snap import kresling_snap_fe
 
     design, path = written
     ck = load(path)  # what the snap writes passes every check

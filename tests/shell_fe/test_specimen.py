@@ -13,13 +13,13 @@ import dolfinx_solver  # noqa: F401
 
 from bar_hinge.design import KreslingDesign
 from shell_fe import Fix, at_point, on_marker, solve_shell
-from shell_fe.specimen import (
+from shell_fe.kresling.specimen import (
     SPECIMEN_PARAMETERS,
     SpecimenSections,
     laminate_rigidity,
     specimen_sections,
 )
-from shell_fe.verification import rectangle_mesh
+from shell_fe.verification.linear import rectangle_mesh
 
 DESIGN = KreslingDesign.from_mm(8, 30, 30, 0.8)
 
@@ -109,7 +109,7 @@ def test_specimen_regions_and_ranges():
 
 
 def test_bar_bending_variant_keeps_the_bar_rigidities():
-    from shell_fe.kresling_sections import kresling_sections
+    from shell_fe.kresling.sections import kresling_sections
 
     sp = SpecimenSections(bending="bar")
     s = specimen_sections(DESIGN, sp)
@@ -121,7 +121,7 @@ def test_bar_bending_variant_keeps_the_bar_rigidities():
 
 
 def test_bend_refuses_bad_sections_before_meshing():
-    from shell_fe.kresling_bend import kresling_bend_fe
+    from shell_fe.kresling.bend import kresling_bend_fe
 
     with pytest.raises(ValueError, match="sections must be"):
         kresling_bend_fe(DESIGN, 1, sections="paper")

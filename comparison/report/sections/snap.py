@@ -1,5 +1,5 @@
 """Section 9, the axial snap-through: shell FE beside bar-hinge
-(:func:`shell_fe.kresling_snap_nl.kresling_snap_fe`, :func:`bar_hinge.snap.axial_snap_through`;
+(:func:`shell_fe.kresling.snap.kresling_snap_fe`, :func:`bar_hinge.snap.axial_snap_through`;
 ``docs/shell_fe_snap.md``).
 
 Full report with FE.  The bar-hinge paths are computed; the whole FE paths (0.3-11
@@ -70,7 +70,7 @@ def _bar_hinge() -> list[dict]:
 
 def _state0(u_mm, F_N) -> float | None:
     """Where the force, negative after the peak, is 0 again (the FE's rule) [mm]."""
-    from shell_fe.kresling_snap_nl import snap_summary
+    from shell_fe.kresling.snap import snap_summary
 
     return snap_summary(u_mm, F_N)[4]
 
@@ -78,7 +78,7 @@ def _state0(u_mm, F_N) -> float | None:
 def _fe_payload(design, stored: dict, whole: bool) -> dict:
     from comparison.payloads import fe_snap_payload
     from comparison.studies.fe_snap_paths import prefix_run, whole_path_kwargs
-    from shell_fe.kresling_snap_nl import kresling_snap_fe
+    from shell_fe.kresling.snap import kresling_snap_fe
 
     r = (
         kresling_snap_fe(design, **whole_path_kwargs(stored))

@@ -1,6 +1,6 @@
-"""Leaving an unstable equilibrium of a :class:`shell_fe.nonlinear.NonlinearShell`.
+"""Leaving an unstable equilibrium of a :class:`shell_fe.problem.nonlinear.NonlinearShell`.
 
-Used by the FE snap (:mod:`shell_fe.kresling_snap_nl`) where the displacement-controlled
+Used by the FE snap (:mod:`shell_fe.kresling.snap`) where the displacement-controlled
 path of the N-fold symmetric module loses stability (several negative pivots at once: a
 multiple bifurcation; or one at a turn in the prescribed displacement).  Under
 displacement control a quasi-static test follows stable states only: where the followed
@@ -25,7 +25,7 @@ dynamic jump to a distant one otherwise).  This module finds that state:
   local minimum of the energy at the prescribed values).
 
 The public methods of ``nonlinear.py`` are used, and its MUMPS LDL^T with the inertia
-(:func:`shell_fe.nonlinear.factor_with_inertia`, shared with the arc length and Newton);
+(:func:`shell_fe.problem.nonlinear.factor_with_inertia`, shared with the arc length and Newton);
 the FE snap uses its ``_factor``/``_tangent_predictor`` for the shifted predictor of a
 switch.
 """
@@ -106,7 +106,7 @@ def lowest_eigenpairs(
 
     Parameters
     ----------
-    problem : shell_fe.nonlinear.NonlinearShell
+    problem : shell_fe.problem.nonlinear.NonlinearShell
     n : int
         Number of eigenpairs (>= 1).
     shift : float
@@ -195,8 +195,8 @@ class _Energy:
     def __init__(self, problem) -> None:
         from dolfinx import fem
 
-        from .jit import nonlinear_jit_options
-        from .nonlinear_kinematics import nonlinear_energy
+        from ..element.kinematics import nonlinear_energy
+        from ..jit import nonlinear_jit_options
 
         msh = problem.shell_mesh.mesh
         energy = sum(nonlinear_energy(problem.w, msh, problem.fields, problem.options).values())
@@ -240,7 +240,7 @@ CHORD_STEPS = 2
 #: ``SETTLED_RTOL |w|_inf`` (it has settled to the round-off of ``w``; its residual
 #: cannot fall further) and the residual is below both the round-off floor of the
 #: internal forces, ``ROUND_OFF_FACTOR eps |K|_inf |w|_inf`` (the floor of
-#: :class:`shell_fe.nonlinear.NonlinearShell`'s Newton, ``|K|`` of the last tangent
+#: :class:`shell_fe.problem.nonlinear.NonlinearShell`'s Newton, ``|K|`` of the last tangent
 #: assembled), and ``SETTLED_RESIDUAL_RTOL |f_int|``.  Without it, on the graded
 #: h = 32 mm mesh of the FE snap (50835 DOFs), where the residual's round-off (6-7e-9
 #: N) is above ``1e-9 |f_int|`` (5.5e-9 N) near state (0), 45 % of the descent iterations
@@ -272,7 +272,7 @@ def descend_to_stable(
 
     Parameters
     ----------
-    problem : shell_fe.nonlinear.NonlinearShell
+    problem : shell_fe.problem.nonlinear.NonlinearShell
         In equilibrium (or nearly) at ``lambda`` (its prescribed values in ``w``); on
         return it holds the final state (the start state if not converged).
     lam : float
@@ -301,7 +301,7 @@ def descend_to_stable(
     """
     from petsc4py import PETSc
 
-    from .nonlinear import _StepFailure, factor_with_inertia, round_off_floor
+    from ..problem.nonlinear import _StepFailure, factor_with_inertia, round_off_floor
 
     w = problem.w
     start = w.x.array.copy()

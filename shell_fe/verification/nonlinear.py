@@ -22,10 +22,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .material import ShellMaterial
-from .model import ShellOptions
-from .spec import Fix, LineLoad, on_marker
-from .verification import grid_mesh, rectangle_mesh
+from ..element.material import ShellMaterial
+from ..problem.linear import ShellOptions
+from ..problem.spec import Fix, LineLoad, on_marker
+from .linear import grid_mesh, rectangle_mesh
 
 __all__ = [
     "END_SHEAR_REFERENCE",
@@ -112,7 +112,7 @@ def _at_levels(path, levels, n_steps):
 def _run(problem, n_steps, probes, newton):
     from dataclasses import replace
 
-    from .nonlinear import NewtonOptions
+    from ..problem.nonlinear import NewtonOptions
 
     newton = replace(newton or NewtonOptions(), n_steps=n_steps)
     try:
@@ -131,7 +131,7 @@ def cantilever_end_shear(
     comm=None,
 ) -> NonlinearBenchmark:
     """Sze 3.1: the clamped strip ``[0, 10] x [0, 1]`` under ``P = 4`` along ``z`` at its tip."""
-    from .nonlinear import NonlinearShell
+    from ..problem.nonlinear import NonlinearShell
 
     L, b, t, E, P = 10.0, 1.0, 0.1, 1.2e6, 4.0
     sm = rectangle_mesh(L, b, nx, ny, comm=comm)
@@ -188,7 +188,7 @@ def cantilever_rollup(
     ``0.9 M_max`` (tip rotation 1.8 pi) the tangent has one negative pivot (the rotation
     vector near ``2 pi``; ``docs/shell_fe.md``) and the stability check stops the path;
     with ``NewtonOptions(require_stable=False)`` it reaches ``M_max``."""
-    from .nonlinear import LineMoment, NonlinearShell
+    from ..problem.nonlinear import LineMoment, NonlinearShell
 
     L, b, t, E = 12.0, 1.0, 0.1, 1.2e6
     EI = E * b * t**3 / 12.0
@@ -244,7 +244,7 @@ def slit_annular_plate(
     """Sze 3.3: the annulus ``6 <= r <= 10`` slit at ``phi = 0`` (clamped), the other slit
     edge lifted by ``q = 0.8`` per unit length along ``z`` (``nr x nphi`` quads, 2 triangles
     each; the edges are ``SLIT_GAP`` apart)."""
-    from .nonlinear import NonlinearShell
+    from ..problem.nonlinear import NonlinearShell
 
     Ri, Ro, t, E, q = 6.0, 10.0, 0.03, 21e6, 0.8
     r = np.linspace(Ri, Ro, nr + 1)

@@ -3,12 +3,13 @@
 Total Lagrangian, in the frame ``e1, e2, e3`` of each flat reference triangle: the
 director and the frame rotate with ``R(theta)`` (Rodrigues' formula with its Taylor series
 near ``theta = 0``), the membrane strain is Green-Lagrange, and the bending, shear and
-drilling strains are those of :mod:`shell_fe.nonlinear` (``docs/shell_fe.md``).  Every
+drilling strains are those of :mod:`shell_fe.problem.nonlinear` (``docs/shell_fe.md``).  Every
 strain vanishes under a rigid motion and linearizes to the strain of the linear model.
 """
 
 from __future__ import annotations
 
+from ..problem.linear import ShellOptions
 from .forms import (
     ShellFields,
     bending_energy,
@@ -18,7 +19,6 @@ from .forms import (
     psri_weight,
     shear_energy,
 )
-from .model import ShellOptions
 
 __all__ = [
     "NONLINEAR_DEGREES",

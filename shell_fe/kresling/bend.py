@@ -25,8 +25,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .kresling_scene import DEFAULT_VERTEX_SIZE, KreslingScene, kresling_scene
-from .model import ShellOptions, solve_shell
+from ..problem.linear import ShellOptions, solve_shell
+from .scene import DEFAULT_VERTEX_SIZE, KreslingScene, kresling_scene
 
 __all__ = [
     "DEFAULT_VERTEX_SIZE",
@@ -158,7 +158,7 @@ def kresling_bend_fe(
         Even number of modules (a polygon at mid-span), default 2.
     stiffness : bar_hinge.kresling.KreslingStiffness, optional
     facet_bending_factor : float
-        See :func:`shell_fe.kresling_sections.kresling_sections`.
+        See :func:`shell_fe.kresling.sections.kresling_sections`.
     min_elements_across : int
         Elements across a strip (mesh option).
     strip_along : float, optional
@@ -174,10 +174,10 @@ def kresling_bend_fe(
         tensor of its bar-hinge triangle (:func:`kresling_bar_membrane`);
         ``"isotropic"``: the ``E t = 2 EA / (sqrt(3) a)``, ``nu = 1/3`` sheet (for comparison).
         Bar sections only.
-    sections : "bar", "specimen" or shell_fe.specimen.SpecimenSections
+    sections : "bar", "specimen" or shell_fe.kresling.specimen.SpecimenSections
         ``"bar"`` (default): the sections from the bar-hinge parameters
-        (:func:`shell_fe.kresling_sections.kresling_sections`); ``"specimen"`` or a
-        :class:`~shell_fe.specimen.SpecimenSections`: the physical specimen
+        (:func:`shell_fe.kresling.sections.kresling_sections`); ``"specimen"`` or a
+        :class:`~shell_fe.kresling.specimen.SpecimenSections`: the physical specimen
         (``docs/specimen.md``).
     options : ShellOptions, optional
         Default :data:`KRESLING_OPTIONS` (exactly integrated membrane).

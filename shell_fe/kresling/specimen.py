@@ -1,6 +1,6 @@
 """Shell sections of the physical specimen of the paper's bending study.
 
-The bar-consistent sections (:mod:`shell_fe.kresling_sections`) inherit the bar-hinge
+The bar-consistent sections (:mod:`shell_fe.kresling.sections`) inherit the bar-hinge
 model's assumed stiffnesses (bars ``1e5 k_c``, mountain bars ``1e3 k_c``, facets
 ``100 k_c a``), so the FE built on them cannot test those assumptions.  This module
 builds the sections from the specimen instead (paper Section 3.2 and Appendix 2): one
@@ -32,8 +32,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, fields, replace
 
-from .kresling_sections import KreslingSections
-from .material import ShellMaterial
+from ..element.material import ShellMaterial
+from .sections import KreslingSections
 
 __all__ = [
     "SPECIMEN_PARAMETERS",
@@ -139,7 +139,7 @@ class SpecimenSections:
         (1: the specimen as built; the calibration scalar of ``docs/specimen.md``).
     bending : {"specimen", "bar"}
         ``"bar"``: keep the bending rigidities of the bar-consistent sections
-        (:func:`shell_fe.kresling_sections.kresling_sections`) and take only the
+        (:func:`shell_fe.kresling.sections.kresling_sections`) and take only the
         membrane from the specimen (a step of the gap ledger, ``docs/specimen.md``).
     """
 
@@ -257,12 +257,12 @@ def specimen_sections(
         Crease strip width ``w`` [m] (> 0); the crease bending rigidity is ``k_c w``.
     stiffness, facet_bending_factor
         The bar-hinge parameters, used only with ``specimen.bending = "bar"`` (the
-        bending rigidities of :func:`shell_fe.kresling_sections.kresling_sections`).
+        bending rigidities of :func:`shell_fe.kresling.sections.kresling_sections`).
 
     The membrane of every region is the specimen's (isotropic ``E t`` per region, times
     ``membrane_scale``); ``membrane_rigidity`` of the result is the facet's.
     """
-    from .kresling_sections import kresling_sections
+    from .sections import kresling_sections
 
     sp = specimen or SpecimenSections()
     if not (math.isfinite(strip_width) and strip_width > 0):

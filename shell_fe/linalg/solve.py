@@ -7,14 +7,15 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 if TYPE_CHECKING:
-    from .model import ShellOptions
+    from ..problem.linear import ShellOptions
 
 __all__ = ["SolverError", "direct_solve"]
 
 
 class SolverError(RuntimeError):
     """The solve failed: linear (singular system, non-finite or inaccurate solution) or
-    nonlinear (a path that cannot be followed, an unstable state; :mod:`shell_fe.nonlinear`)."""
+    nonlinear (a path that cannot be followed, an unstable state;
+    :mod:`shell_fe.problem.nonlinear`)."""
 
 
 def direct_solve(A, b, x, options: ShellOptions) -> None:

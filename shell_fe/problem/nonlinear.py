@@ -1,6 +1,6 @@
 """The geometrically nonlinear faceted shell (total Lagrangian, finite rotations, small strains).
 
-Kinematics (per flat reference triangle, frame ``e1, e2, e3`` of :mod:`shell_fe.frames`,
+Kinematics (per flat reference triangle, frame ``e1, e2, e3`` of :mod:`shell_fe.element.frames`,
 ``P = [e1 e2]``; unknowns in the global frame, the same spaces as the linear model:
 displacement ``u`` (P2) and rotation vector ``theta`` (CR, or P2)):
 
@@ -16,9 +16,9 @@ displacement ``u`` (P2) and rotation vector ``theta`` (CR, or P2)):
 * drilling strain ``eps_d = (t2 . F e1 - t1 . F e2) / 2``.
 
 All four vanish under every rigid motion (``u = (Q - I) X + c``, ``R = Q``) and their
-linearizations at ``w = 0`` are exactly the strains of :func:`shell_fe.forms.strains`
+linearizations at ``w = 0`` are exactly the strains of :func:`shell_fe.element.forms.strains`
 (``delta d = theta x e3``), so the tangent at the reference state is the linear stiffness
-matrix (test).  The energy densities and the sections are those of :mod:`shell_fe.forms`
+matrix (test).  The energy densities and the sections are those of :mod:`shell_fe.element.forms`
 (isotropic or bar-consistent Voigt membrane, per-region materials).
 
 Limits of the rotation vector: the map is smooth everywhere but its differential is
@@ -43,14 +43,19 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .forms import (
+from ..element.forms import (
     ShellFields,
 )
-from .jit import nonlinear_jit_options
-from .material import ShellMaterial
-from .membrane import BarMembrane
-from .mesh import ShellMesh
-from .model import (
+from ..element.kinematics import (
+    ROTATION_SERIES_TOL,
+    nonlinear_energy,
+    nonlinear_strains,
+    rotation_map,
+)
+from ..element.material import ShellMaterial
+from ..element.membrane import BarMembrane
+from ..jit import nonlinear_jit_options
+from .linear import (
     ShellOptions,
     SolverError,
     _add_point_loads,
@@ -59,12 +64,7 @@ from .model import (
     function_space,
     shell_fields,
 )
-from .nonlinear_kinematics import (
-    ROTATION_SERIES_TOL,
-    nonlinear_energy,
-    nonlinear_strains,
-    rotation_map,
-)
+from .mesh import ShellMesh
 from .nonlinear_spec import LineMoment, NewtonOptions, NonlinearPath
 from .spec import Fix, LineLoad, PointLoad, SurfaceLoad
 
@@ -280,7 +280,7 @@ class NonlinearShell:
         """A second MUMPS LDL^T solver (:func:`ldlt_solver`), kept for the life of the
         problem, for matrices with the tangent's pattern whose factorization must not
         replace the one in the problem's own solver (the shifted tangents of
-        :func:`shell_fe.branch_switching.descend_to_stable`).  Kept, it keeps MUMPS's
+        :func:`shell_fe.continuation.branch_switching.descend_to_stable`).  Kept, it keeps MUMPS's
         symbolic analysis (the ordering of the pattern) from one factorization to the
         next; a new solver repeats it (graded h = 32 mm, 50835 DOFs, two ranks: 0.23-0.33 s
         for the first factorization of a new solver, 0.09-0.12 s for the next ones)."""
@@ -543,13 +543,13 @@ class NonlinearShell:
 
     def displacement_at(self, point, tol: float = 1e-6) -> np.ndarray:
         """Displacement [m] at the P2 node nearest ``point`` (current state)."""
-        from .model import _nodal_value
+        from .linear import _nodal_value
 
         return _nodal_value(self.w.sub(0).collapse(), point, tol)
 
     def rotation_at(self, point, tol: float = 1e-6) -> np.ndarray:
         """Rotation vector [rad] at the rotation node nearest ``point`` (current state)."""
-        from .model import _nodal_value
+        from .linear import _nodal_value
 
         return _nodal_value(self.w.sub(1).collapse(), point, tol)
 

@@ -48,9 +48,10 @@ __all__ = [
 
 #: Version of the checkpoint layout (part of the fingerprint).  5: state vectors as
 #: tables over the input cells (4 and before: the serial dof order).  6: the same layout;
-#: the continuation's rule after a refused displacement step changed (the seventh round,
-#: ``kresling_snap_nl._DisplacementSteps``), and a path resumed from a checkpoint of the
-#: earlier rule would be neither that rule's path nor this one's.
+#: the continuation's rule after a refused displacement step changed (a refused step is
+#: followed by one of the smallest size, :class:`shell_fe.kresling.snap._DisplacementSteps`),
+#: and a path resumed from a checkpoint of the earlier rule would be neither that rule's
+#: path nor this one's.
 CHECKPOINT_VERSION = 6
 
 

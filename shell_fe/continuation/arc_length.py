@@ -1,12 +1,12 @@
 """Path following through limit points: Crisfield's cylindrical arc-length method.
 
-For a :class:`shell_fe.nonlinear.NonlinearShell` whose ``lambda`` scales either its loads
+For a :class:`shell_fe.problem.nonlinear.NonlinearShell` whose ``lambda`` scales either its loads
 (``control="load"``, homogeneous supports) or its prescribed values (``control=
 "displacement"``, no loads).  Plain stepping in ``lambda`` is
 :meth:`NonlinearShell.solve_path`; this module is for the paths with a limit point in
-``lambda``: the hinged cylindrical roof (:mod:`shell_fe.verification_snap`) and the Kresling
+``lambda``: the hinged cylindrical roof (:mod:`shell_fe.verification.snap`) and the Kresling
 snap, whose displacement-controlled path turns back in ``u``
-(:mod:`shell_fe.kresling_snap_nl`).  ``nonlinear.py`` is used through its public methods
+(:mod:`shell_fe.kresling.snap`).  ``nonlinear.py`` is used through its public methods
 (``residual``, ``tangent``, ``internal_force``, ``reactions``, the fields ``w``, ``V``,
 ``f_ext``, ``prescribed``) and not modified.
 
@@ -58,7 +58,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .solve import SolverError
+from ..linalg.solve import SolverError
 
 __all__ = ["ArcLengthOptions", "ArcLengthPath", "solve_arc_length"]
 
@@ -254,12 +254,12 @@ class _LDLT:
     """MUMPS LDL^T of the tangent with its inertia (own KSP, settings of ``nonlinear``)."""
 
     def __init__(self, comm) -> None:
-        from .nonlinear import ldlt_solver
+        from ..problem.nonlinear import ldlt_solver
 
         self.ksp = ldlt_solver(comm)
 
     def factor(self, A) -> int:
-        from .nonlinear import factor_with_inertia
+        from ..problem.nonlinear import factor_with_inertia
 
         negative, why = factor_with_inertia(self.ksp, A)
         if why is not None:
@@ -316,7 +316,7 @@ def solve_arc_length(
 
     Parameters
     ----------
-    problem : shell_fe.nonlinear.NonlinearShell
+    problem : shell_fe.problem.nonlinear.NonlinearShell
         With homogeneous supports; its state ``w`` is overwritten (the last state stays).
     options : ArcLengthOptions
     probes : dict, optional
@@ -344,7 +344,7 @@ def solve_arc_length(
         assembly per iteration, the residual itself is exact).
     stop_unstable : bool
         End the path at the first converged state whose tangent has a negative pivot
-        (that state included; for branch switching, :mod:`shell_fe.branch_switching`).
+        (that state included; for branch switching, :mod:`shell_fe.continuation.branch_switching`).
     on_state : callable, optional
         ``on_state(state)`` after every converged step (after ``on_step`` and ``stop``), ``state`` a
         dict with what a continuation needs to repeat the rest of the path exactly:

@@ -101,7 +101,7 @@ class NonlinearPath:
     load_factor : (n + 1,) array
     reactions : (n + 1, n_fixes) array
         Sum of the internal forces [N] (or moments [N m]) over the owned degrees of
-        freedom of every :class:`shell_fe.spec.Fix` (the force the support exerts).
+        freedom of every :class:`shell_fe.problem.spec.Fix` (the force the support exerts).
     probes : dict
         ``name -> (n + 1,) array`` of the user probes.
     iterations : (n + 1,) int array

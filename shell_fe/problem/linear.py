@@ -1,4 +1,4 @@
-"""The linear faceted shell: assembly and a direct solve (forms in :mod:`shell_fe.forms`).
+"""The linear faceted shell: assembly and a direct solve (forms in :mod:`shell_fe.element.forms`).
 
 Unknowns in the global frame: displacement ``u`` (P2) and rotation vector
 ``theta`` (Crouzeix-Raviart), shared by neighbouring triangles, so a kink (fold)
@@ -6,7 +6,7 @@ transmits displacement and rotation with no special treatment and edges shared
 by three or more triangles simply share their degrees of freedom.  The energy
 terms, the locking treatment (partial selective reduced integration of the
 membrane) and the quadrature degrees are documented in
-:mod:`shell_fe.forms` and ``docs/shell_fe.md``.
+:mod:`shell_fe.element.forms` and ``docs/shell_fe.md``.
 """
 
 from __future__ import annotations
@@ -17,11 +17,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .forms import ShellFields, energy_forms
-from .material import ShellMaterial, material_fields
-from .membrane import BarMembrane, membrane_field
+from ..element.forms import ShellFields, energy_forms
+from ..element.material import ShellMaterial, material_fields
+from ..element.membrane import BarMembrane, membrane_field
+from ..linalg.solve import SolverError, direct_solve
 from .mesh import ShellMesh
-from .solve import SolverError, direct_solve
 from .spec import Fix, LineLoad, Locator, PointLoad, SurfaceLoad
 
 __all__ = [
@@ -45,7 +45,7 @@ class ShellOptions:
     ----------
     rotation_element : {"CR", "P2"}
         Rotation space (Crouzeix-Raviart by default).  Every term is integrated
-        exactly for the chosen space (:func:`shell_fe.forms.quadrature_degrees`).
+        exactly for the chosen space (:func:`shell_fe.element.forms.quadrature_degrees`).
     membrane_integration : {"psri", "full"}
         ``"psri"`` (default): partial selective reduced integration of the
         membrane energy, ``alpha`` exact + ``(1 - alpha)`` one-point,
@@ -63,7 +63,7 @@ class ShellOptions:
         ``h_d`` of the drilling penalty: the cell diameter (``"diameter"``, default) or
         the triangle's smallest height (``"height"``, ``2 A`` over the longest edge), which
         does not grow with the length of a long, narrow element
-        (:func:`shell_fe.forms.drilling_length`).
+        (:func:`shell_fe.element.forms.drilling_length`).
     shear_correction : float
         ``k_s`` (5/6).
     solver : str
@@ -73,7 +73,7 @@ class ShellOptions:
         (``solver="mumps"`` only).  The same solution to round-off; the factors and the
         matrix copy handed to MUMPS are smaller (peak memory about 0.7x), so the largest
         meshes of the Kresling mesh study (``docs/shell_fe.md``) fit.  The linear solve
-        only: :mod:`shell_fe.nonlinear` always factorizes by LDL^T.
+        only: :mod:`shell_fe.problem.nonlinear` always factorizes by LDL^T.
     residual_tol : float
         Largest accepted normwise backward error
         ``|A x - b| / (|A| |x| + |b|)`` (infinity norms) of the solve.
@@ -233,7 +233,7 @@ def shell_fields(
     membrane: BarMembrane | None = None,
 ) -> ShellFields:
     """The DG0 section, frame and (optional) anisotropic membrane fields of the forms."""
-    from .frames import local_frame
+    from ..element.frames import local_frame
 
     E, nu, t = material_fields(shell_mesh, materials)
     frame = local_frame(shell_mesh.mesh)
@@ -290,7 +290,7 @@ def solve_shell(
     options : ShellOptions, optional
     membrane : BarMembrane, optional
         Per-cell anisotropic membrane tensors (bar-triangle equivalent,
-        :mod:`shell_fe.membrane`) replacing the isotropic membrane energy of the
+        :mod:`shell_fe.element.membrane`) replacing the isotropic membrane energy of the
         cells it covers; bending, shear and drilling keep ``materials``.
 
     Returns

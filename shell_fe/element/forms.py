@@ -1,6 +1,6 @@
 """The energy forms of the faceted shell (UFL), one small function per term.
 
-Kinematics (per flat triangle, frame ``e1, e2, e3`` of :mod:`shell_fe.frames`,
+Kinematics (per flat triangle, frame ``e1, e2, e3`` of :mod:`shell_fe.element.frames`,
 ``P = [e1 e2]`` the 3x2 tangent projector, unknowns in the global frame):
 
 * displacement ``u`` (P2, 3 components) and rotation vector ``theta``
@@ -25,7 +25,7 @@ diameter (``sqrt(3)/2`` on an equilateral triangle, ``1/2`` on half a square), s
 height's penalty is 1.3-4 times the diameter's; on a sliver ``a`` long and ``b`` wide the
 diameter makes the penalty about ``(a/b)^2`` times weaker than the height does, which
 softens the drilling rotation of long elements (the Kresling crease bands,
-``docs/shell_fe_snap.md``, "Twelfth round").
+``docs/shell_fe_snap.md``, "The drilling length of the snap").
 
 Membrane locking.  On a faceted mesh of a curved shell the P2
 displacement of a facet must match, at the shared nodes, the normal
@@ -79,9 +79,10 @@ class ShellFields:
     E, nu, thickness : dolfinx.fem.Function
         DG0 Young's modulus [Pa], Poisson's ratio [-] and thickness [m].
     frame : tuple of dolfinx.fem.Function
-        DG0 ``(e1, e2, e3)`` of :func:`shell_fe.frames.local_frame`.
+        DG0 ``(e1, e2, e3)`` of :func:`shell_fe.element.frames.local_frame`.
     membrane_voigt : dolfinx.fem.Function or None
-        DG0 ``(3, 3)`` Voigt membrane matrices [N/m] (:func:`shell_fe.membrane.membrane_field`)
+        DG0 ``(3, 3)`` Voigt membrane matrices [N/m]
+        (:func:`shell_fe.element.membrane.membrane_field`)
         replacing the isotropic membrane, or ``None``.
     """
 

@@ -41,10 +41,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .material import ShellMaterial
-from .mesh import ShellMesh, mesh_from_arrays
-from .model import ShellOptions, solve_shell
-from .spec import Fix, LineLoad, PointLoad, SurfaceLoad, at_point, on_marker
+from ..element.material import ShellMaterial
+from ..problem.linear import ShellOptions, solve_shell
+from ..problem.mesh import ShellMesh, mesh_from_arrays
+from ..problem.spec import Fix, LineLoad, PointLoad, SurfaceLoad, at_point, on_marker
 
 __all__ = [
     "HEMISPHERE_REFERENCE",

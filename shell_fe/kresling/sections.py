@@ -39,7 +39,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .material import ShellMaterial
+from ..element.material import ShellMaterial
 
 __all__ = [
     "KreslingSections",
@@ -178,7 +178,7 @@ def kresling_bar_membrane(kmesh, stiffness=None):
     polygon triangle ``(centre, V_k, V_k+1)`` whose sector contains its centroid.
     Rigidities from :func:`bar_triangle_rigidities`.  See ``docs/shell_fe.md``.
     """
-    from .membrane import BarMembrane, bar_triangle_weights
+    from ..element.membrane import BarMembrane, bar_triangle_weights
 
     asm = kmesh.assembly
     x = asm.structure.nodes

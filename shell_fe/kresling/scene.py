@@ -1,7 +1,7 @@
 """The Kresling three-point-bend scene: mesh, sections, membrane and supports.
 
-Shared by the linear bend (:mod:`shell_fe.kresling_bend`) and the nonlinear bend
-(:mod:`shell_fe.kresling_bend_nl`): one mesh rule, one set of supports and one push.
+Shared by the linear bend (:mod:`shell_fe.kresling.bend`) and the nonlinear bend
+(:mod:`shell_fe.kresling.bend_nl`): one mesh rule, one set of supports and one push.
 """
 
 from __future__ import annotations
@@ -11,9 +11,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .kresling_sections import kresling_sections
-from .mesh import ShellMesh, mesh_from_arrays
-from .spec import Fix, at_point, on_regions
+from ..problem.mesh import ShellMesh, mesh_from_arrays
+from ..problem.spec import Fix, at_point, on_regions
+from .sections import kresling_sections
 
 __all__ = ["DEFAULT_VERTEX_SIZE", "KreslingScene", "kresling_scene"]
 
@@ -84,9 +84,9 @@ def kresling_scene(
     """The mesh, sections, membrane and supports of the Kresling bend with push ``y`` [m].
 
     The arguments are those of :func:`kresling_bend_fe`; the linear and the nonlinear bend
-    (:mod:`shell_fe.kresling_bend_nl`) share this scene.  ``sections``: ``"bar"`` (the
+    (:mod:`shell_fe.kresling.bend_nl`) share this scene.  ``sections``: ``"bar"`` (the
     bar-consistent sections and ``membrane``), ``"specimen"`` or a
-    :class:`shell_fe.specimen.SpecimenSections` (the physical specimen; its isotropic
+    :class:`shell_fe.kresling.specimen.SpecimenSections` (the physical specimen; its isotropic
     membrane per region, ``membrane`` must be left at ``"bar"``).
     """
     specimen = _specimen_of(sections, membrane)
@@ -118,7 +118,7 @@ def kresling_scene(
         from bar_hinge.kresling import KreslingStiffness
         from meshes.surface import MeshOptions, mesh_modules
 
-        from .kresling_sections import kresling_bar_membrane
+        from .sections import kresling_bar_membrane
 
         km = mesh_modules(
             design,
@@ -214,6 +214,6 @@ def _specimen_of(sections, membrane: str):
 
 
 def _EMPTY_MEMBRANE():
-    from .membrane import BarMembrane
+    from ..element.membrane import BarMembrane
 
     return BarMembrane(np.zeros((0, 3, 3)), np.zeros((0, 3)), np.zeros(0, dtype=np.int64))

@@ -1,15 +1,15 @@
 """The geometrically nonlinear three-point bend of a Kresling assembly.
 
-The scene of :mod:`shell_fe.kresling_bend` (same mesh, sections, bar-consistent membrane,
+The scene of :mod:`shell_fe.kresling.bend` (same mesh, sections, bar-consistent membrane,
 supports and push; built here by :func:`kresling_scene` from the same helpers) solved with
-:mod:`shell_fe.nonlinear` up to ``y_max`` (5 mm by default) in uniform steps.  With ``F``
+:mod:`shell_fe.problem.nonlinear` up to ``y_max`` (5 mm by default) in uniform steps.  With ``F``
 the force on the pushed patch (the support reaction of the indenter), ``L`` the module
 length, ``M = F L`` and ``phi = atan(y / L)``:
 
 * ``K_B`` - :func:`bar_hinge.bend.moment_angle_slope` of the moment-angle curve (the one
   implementation of the bar-hinge bend);
 * ``K_B_tangent`` - ``L^2 dF/dy`` at ``y = 0`` from the tangent at the reference state
-  (equals the linear :func:`shell_fe.kresling_bend.kresling_bend_fe` K_B, test);
+  (equals the linear :func:`shell_fe.kresling.bend.kresling_bend_fe` K_B, test);
 * ``K_B_secant`` - ``M / phi`` at ``y_max``.
 """
 
@@ -20,8 +20,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .kresling_bend import KRESLING_OPTIONS, kresling_scene, vertex_values
-from .model import ShellOptions
+from ..problem.linear import ShellOptions
+from .bend import KRESLING_OPTIONS, kresling_scene, vertex_values
 
 __all__ = ["FENonlinearBendResult", "kresling_bend_fe_nonlinear"]
 
@@ -63,8 +63,8 @@ class FENonlinearBendResult:
     timings : dict
         Wall time [s] by part: ``"mesh"`` (the scene: Gmsh, mesh, sections), ``"setup"``
         (forms, compilation, supports), ``"linear"`` (the reference tangent and
-        ``K_B_tangent``), ``"path"`` (:meth:`shell_fe.nonlinear.NonlinearShell.solve_path`)
-        and the split of the path (:attr:`shell_fe.nonlinear.NonlinearPath.timings`).
+        ``K_B_tangent``), ``"path"`` (:meth:`shell_fe.problem.nonlinear.NonlinearShell.solve_path`)
+        and the split of the path (:attr:`shell_fe.problem.nonlinear.NonlinearPath.timings`).
     """
 
     state: int
@@ -110,10 +110,10 @@ def kresling_bend_fe_nonlinear(
     """Nonlinear K_B of ``n_modules`` modules at one state pushed to ``y_max`` [m].
 
     Mesh and section arguments (``sections``: ``"bar"``, ``"specimen"`` or a
-    :class:`shell_fe.specimen.SpecimenSections`) as
-    :func:`shell_fe.kresling_bend.kresling_bend_fe` (defaults:
+    :class:`shell_fe.kresling.specimen.SpecimenSections`) as
+    :func:`shell_fe.kresling.bend.kresling_bend_fe` (defaults:
     the coarse level ``(16, 8, 1)`` of ``MESH_LEVELS["full"]``); ``n_steps`` uniform push
-    steps (halved on failure, :class:`shell_fe.nonlinear.NewtonOptions`, given by
+    steps (halved on failure, :class:`shell_fe.problem.nonlinear.NewtonOptions`, given by
     ``newton`` whose ``n_steps`` is replaced).
 
     ``vtk_path`` (a ``.pvd``, checked before the solve): the deformed shapes along the path
@@ -137,7 +137,7 @@ def kresling_bend_fe_nonlinear(
 
     from bar_hinge.bend import moment_angle_slope
 
-    from .nonlinear import NewtonOptions, NonlinearShell
+    from ..problem.nonlinear import NewtonOptions, NonlinearShell
 
     if not y_max > 0:
         raise ValueError(f"y_max must be > 0 m, got {y_max}")

@@ -2,7 +2,7 @@
 
 The scene of :func:`bar_hinge.snap.axial_snap_through` in FE: one module (two cells of
 opposite chirality, rings 0, 1, 2), built stress-free at state (1), the sections, the
-bar-consistent membrane and the mesh rule of the FE bend (:mod:`shell_fe.kresling_scene`).
+bar-consistent membrane and the mesh rule of the FE bend (:mod:`shell_fe.kresling.scene`).
 
 Supports (as the bar-hinge scene):
 
@@ -15,22 +15,23 @@ Supports (as the bar-hinge scene):
   controls describe the same path); rotations free.
 
 Path (:func:`kresling_snap_fe`): displacement control of ``u``
-(:meth:`shell_fe.nonlinear.NonlinearShell.solve_path`, ``require_stable=False``) to
-``switch_fraction`` of ``L_(1) - L_(0)``, then :func:`shell_fe.path_following.solve_arc_length`
-with ``lambda`` scaling the prescribed ``u`` (``control="displacement"``), which follows the
-path where it turns back in ``u``, to ``stroke_factor`` times the stroke.  The compressive
-force ``F`` is minus the reaction of the ``u_z`` support of the top plate.  Under
+(:meth:`shell_fe.problem.nonlinear.NonlinearShell.solve_path`, ``require_stable=False``) to
+``switch_fraction`` of ``L_(1) - L_(0)``, then
+:func:`shell_fe.continuation.arc_length.solve_arc_length` with ``lambda`` scaling the
+prescribed ``u`` (``control="displacement"``), which follows the path where it turns back
+in ``u``, to ``stroke_factor`` times the stroke.  The compressive force ``F`` is minus the
+reaction of the ``u_z`` support of the top plate.  Under
 displacement control the force limit point (``F_snap``) is no limit point of the path: the
 negative pivots of the tangent recorded at every state mean bifurcations or turns in
 ``u``, not the force maximum.  The symmetric path of every design run loses stability
 well before state (0) (several negative pivots at once, or a failure of the arc length
 next to a singular tangent): there the module moves, at the fixed shortening (or a
 ``switch_step`` further), to the stable state the energy descent of
-:mod:`shell_fe.branch_switching` finds from the state perturbed along the lowest
+:mod:`shell_fe.continuation.branch_switching` finds from the state perturbed along the lowest
 eigenvector of the tangent, and the arc length goes on from it (``docs/shell_fe_snap.md``,
 "Branch switching").  With ``checkpoint`` the path state is written after every converged
 state and a later call resumes from it, on any number of ranks
-(:mod:`shell_fe.snap_checkpoint`).
+(:mod:`shell_fe.continuation.checkpoint`).
 
 Contact between facets is not modelled (``docs/shell_fe_snap.md``).
 """
@@ -43,11 +44,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .model import ShellOptions
+from ..problem.linear import ShellOptions
 
 __all__ = ["FESnapResult", "SnapEnergy", "kresling_snap_fe"]
 
-#: Energy terms of the shell (``shell_fe.nonlinear_kinematics.nonlinear_energy``).
+#: Energy terms of the shell (``shell_fe.element.kinematics.nonlinear_energy``).
 TERMS = ("membrane", "bending", "shear", "drilling")
 #: Regions of the energy split (the mesh groups, the plates merged into ``polygon``).
 REGIONS = ("facet", "crease_valley", "crease_facet_polygon", "crease_mountain", "polygon")
@@ -58,22 +59,21 @@ TURN_STEPS = 3
 METHODS = ("arc-length", "displacement")
 
 #: The shell options of the snap (``kresling_snap_fe(options=None)``):
-#: ``kresling_bend.KRESLING_OPTIONS`` (exactly integrated membrane) with the drilling
+#: ``shell_fe.kresling.bend.KRESLING_OPTIONS`` (exactly integrated membrane) with the drilling
 #: length of the smallest height of each triangle instead of its diameter.  In the long,
 #: narrow elements of the crease bands the diameter made the penalty too weak to hold the
 #: drilling rotation, and F_snap fell with every refinement across the bands without
 #: converging; with the height, 2 and 4 elements across each half strip give the same
-#: F_snap to 0.001 % (``docs/shell_fe_snap.md``, "Twelfth round" and "Thirteenth
-#: round").
+#: F_snap to 0.001 % (``docs/shell_fe_snap.md``, "The drilling length of the snap").
 SNAP_OPTIONS = ShellOptions(membrane_integration="full", drilling_length="height")
 
 #: The mesh of the F_snap error estimate (``kresling_snap_fe`` keywords, m): crease bands
 #: 16 mm along with two elements across each half strip, unstructured strip ends of
 #: 0.5 mm with elements of 0.5 mm at the ring vertices, the plates graded from 62.5 um there
-#: (``kresling_scene.DEFAULT_VERTEX_SIZE``; ``h`` is inert on these graded meshes).  For
+#: (``shell_fe.kresling.scene.DEFAULT_VERTEX_SIZE``; ``h`` is inert on these graded meshes).  For
 #: (8, 0.8, 30) with w = 1 mm: 142509 DOFs, F_snap 3.650 N with a mesh error estimate of
-#: 1.1 %, the whole path in 589 s on two ranks (``docs/shell_fe_snap.md``, "Thirteenth
-#: round"); other designs and strip widths were not studied on it.
+#: 1.1 %, the whole path in 589 s on two ranks (``docs/shell_fe_snap.md``, "F_snap of
+#: (8, 0.8, 30): mesh study and error estimate"); other designs and strip widths were not studied on it.
 FINE_MESH = {
     "h": 48e-3,
     "strip_along": 16e-3,
@@ -92,7 +92,7 @@ JUMP_ITERATIONS = 1000
 
 
 def default_arc_options():
-    """The :class:`shell_fe.path_following.ArcLengthOptions` of the snap (its arc length
+    """The :class:`shell_fe.continuation.arc_length.ArcLengthOptions` of the snap (its arc length
     is set to ``stroke / n_steps`` by :func:`kresling_snap_fe`): at most 400 steps, 6
     iterations aimed at, 15 at most, a step given up after 3 attempts (the branch
     switching goes on from there; ``docs/shell_fe_snap.md``, "Run time"), and the arc
@@ -100,8 +100,8 @@ def default_arc_options():
     the limit point stay as close as ``n_steps`` asks: where the Newton iterations are few
     the step control would otherwise grow it fourfold, and F_snap, the parabola vertex
     through the three states around the peak, would come from states 5-10 mm apart
-    (1.5 % off on the coarse mesh of the tests; "Thirteenth round")."""
-    from .path_following import ArcLengthOptions
+    (1.5 % off on the coarse mesh of the tests)."""
+    from ..continuation.arc_length import ArcLengthOptions
 
     return ArcLengthOptions(
         1.0,
@@ -274,11 +274,11 @@ def _switch_branch(
     failure): the ``neg + 2`` eigenpairs of the tangent nearest 0 at ``lam``, the state
     perturbed along the lowest eigenvector (largest nodal translation ``amplitude`` [m],
     the sign of lower energy) with the prescribed values at ``lam_to``, the energy
-    minimized there (:func:`shell_fe.branch_switching.descend_to_stable`); with
+    minimized there (:func:`shell_fe.continuation.branch_switching.descend_to_stable`); with
     ``neg = 0`` first the unperturbed descent from the tangent predictor, the eigenpairs
     and the perturbed one only if it finds no stable state.  Returns a record (keys named
     with their units); on failure the state is left at ``lam``."""
-    from .branch_switching import descend_to_stable, lowest_eigenpairs
+    from ..continuation.branch_switching import descend_to_stable, lowest_eigenpairs
 
     record = _switch_record(shortening(problem), force_of(problem), neg, amplitude, failure)
 
@@ -354,16 +354,16 @@ def _switch_branch(
 class _DisplacementSteps:
     """The continuation past the first loss of stability: displacement steps of the
     shortening, each solved by the globalized Newton of
-    :func:`shell_fe.branch_switching.descend_to_stable` (no shift to start with, the
+    :func:`shell_fe.continuation.branch_switching.descend_to_stable` (no shift to start with, the
     energy line search) from the secant predictor (the last step's increment, scaled),
     the tangent predictor after a jump; a stable state ends a step.  The step size grows
     (x 1.5, up to ``du_max``, half the target step ``stroke / n_steps``) after a step of
     at most 8 iterations and halves after one of more than 20; a step longer than
     ``du_min`` that does not reach a stable state in :data:`STEP_ITERATIONS` iterations is
-    refused and the next one is ``du_min`` (not half as long, as before the seventh round:
-    where a stable state is near, Newton finds it in 2-7 iterations, so a refused step
-    has mostly stepped over a fold of the followed branch, and halving it steps over the
-    fold again; ``docs/shell_fe_snap.md``, "Run time, seventh round").  A step of
+    refused and the next one is ``du_min``, not half as long: where a stable state is
+    near, Newton finds it in 2-7 iterations, so a refused step has mostly stepped over a
+    fold of the followed branch, and halving it would step over the fold again
+    (``docs/shell_fe_snap.md``, "Run time").  A step of
     ``du_min`` is the jump where it needs more: its descent goes on to a stable state
     (``allow_jump``; the outcome carries the descent, and the caller records the jump);
     if it finds none, the step is refused and the caller makes the jump from there
@@ -398,8 +398,8 @@ class _DisplacementSteps:
         on ``"state"`` the problem holds the new stable state; with ``"jump": True`` there
         (a step of ``du_min`` with ``allow_jump`` whose descent needed more than
         :data:`STEP_ITERATIONS` iterations) also ``"descent"``, its
-        :class:`shell_fe.branch_switching.DescentResult`."""
-        from .branch_switching import descend_to_stable
+        :class:`shell_fe.continuation.branch_switching.DescentResult`."""
+        from ..continuation.branch_switching import descend_to_stable
 
         prob = self.problem
         w = prob.w
@@ -501,10 +501,10 @@ def snap_scene(
     """
     from mpi4py import MPI
 
-    from .kresling_scene import _EMPTY_MEMBRANE
-    from .kresling_sections import kresling_sections
-    from .mesh import mesh_from_arrays
-    from .spec import Fix, SurfaceLoad, on_regions
+    from ..problem.mesh import mesh_from_arrays
+    from ..problem.spec import Fix, SurfaceLoad, on_regions
+    from .scene import _EMPTY_MEMBRANE
+    from .sections import kresling_sections
 
     comm = MPI.COMM_WORLD if comm is None else comm
     if membrane not in ("bar", "isotropic"):
@@ -516,7 +516,7 @@ def snap_scene(
         from bar_hinge.kresling import KreslingStiffness
         from meshes.surface import MeshOptions, mesh_modules
 
-        from .kresling_sections import kresling_bar_membrane
+        from .sections import kresling_bar_membrane
 
         km = mesh_modules(
             design,
@@ -572,8 +572,8 @@ class _EnergyProbe:
         import ufl
         from dolfinx import fem
 
-        from .jit import nonlinear_jit_options
-        from .nonlinear_kinematics import nonlinear_energy
+        from ..element.kinematics import nonlinear_energy
+        from ..jit import nonlinear_jit_options
 
         msh = problem.shell_mesh.mesh
         Q = fem.functionspace(msh, ("DG", 0))
@@ -665,7 +665,7 @@ def kresling_snap_fe(
         there, the arc length starts from the last converged one; the first steps need the
         cut-backs of Newton, the tangent at state (1) having the soft near-mechanism of
         the bend, and the arc length's corrector does not recover from it), then
-        :func:`shell_fe.path_following.solve_arc_length` with ``control="displacement"``
+        :func:`shell_fe.continuation.arc_length.solve_arc_length` with ``control="displacement"``
         (``lambda`` scales the prescribed shortening of the top plate, which may then
         decrease: snap-back in ``u``) from the last converged state (secant predictor
         from the last displacement step, arc length ``stroke / n_steps``; ``arc`` gives
@@ -697,14 +697,15 @@ def kresling_snap_fe(
         Where the followed branch loses stability (a negative pivot) or the arc length
         fails at its smallest arc length, go on from the stable state at the same
         shortening (``switch_step`` times the stroke further after a failure) that
-        :func:`shell_fe.branch_switching.descend_to_stable` finds from the state perturbed
+        :func:`shell_fe.continuation.branch_switching.descend_to_stable` finds from the state
+        perturbed
         along the lowest eigenvector (largest nodal translation ``switch_amplitude`` [m]);
         at most ``max_switches`` times.  The records are ``FESnapResult.switches``.
     checkpoint : path, optional
         A ``.npz`` file: written atomically by rank 0 at the start of the arc-length
         phase, after every converged arc-length state and displacement step and after
         every branch switch (the state vector and last increment as tables over the input
-        cells, :mod:`shell_fe.snap_checkpoint`, so that a file written on any number of
+        cells, :mod:`shell_fe.continuation.checkpoint`, so that a file written on any number of
         ranks resumes on any other; load factor, next arc length, residual scale, the path
         so far with its energies and switches, and a fingerprint of the mesh, design and
         options).  If it exists when the call starts, the path resumes from it (a
@@ -738,10 +739,10 @@ def kresling_snap_fe(
     """
     from dataclasses import replace
 
-    from .kresling_bend import vertex_values
-    from .nonlinear import NewtonOptions, NonlinearShell
-    from .path_following import solve_arc_length
-    from .solve import SolverError
+    from ..continuation.arc_length import solve_arc_length
+    from ..linalg.solve import SolverError
+    from ..problem.nonlinear import NewtonOptions, NonlinearShell
+    from .bend import vertex_values
 
     if method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}, got {method!r}")
@@ -750,7 +751,7 @@ def kresling_snap_fe(
     if isinstance(vertex_size, str):
         if vertex_size != "auto":
             raise ValueError(f"vertex_size must be a size [m], 'auto' or None, got {vertex_size!r}")
-        from .kresling_scene import DEFAULT_VERTEX_SIZE
+        from .scene import DEFAULT_VERTEX_SIZE
 
         vertex_size = DEFAULT_VERTEX_SIZE if strip_along is not None else None
     if not (0.0 < switch_fraction < stroke_factor):
@@ -838,7 +839,7 @@ def kresling_snap_fe(
         ending = "complete"
         ck = None
         if checkpoint is not None:
-            from . import snap_checkpoint
+            from ..continuation import checkpoint as snap_checkpoint
 
             table = snap_checkpoint.CellTable(problem.w.function_space)
 
@@ -899,7 +900,7 @@ def kresling_snap_fe(
             # phase 2: arc length with lambda scaling the prescribed shortening, from the
             # last converged state (the top plate stays flat and level: no tilt); where the
             # followed branch loses stability, the stable state at the same shortening
-            # (branch switching, :mod:`shell_fe.branch_switching`), then on
+            # (branch switching, :mod:`shell_fe.continuation.branch_switching`), then on
             arc = replace(arc or default_arc_options(), arc_length=stroke / n_steps)
             track = {"best": 0.0, "back": 0, "end": False}
 
@@ -1198,7 +1199,7 @@ def kresling_snap_fe(
         problem.destroy()
     not_written = None
     if frames:
-        from .kresling_bend_nl import _write_shapes
+        from .bend_nl import _write_shapes
 
         try:
             _write_shapes(km, frames, vtk_path)
@@ -1250,7 +1251,7 @@ def snap_summary(u: np.ndarray, force: np.ndarray) -> tuple:
     around it (the largest force if there is none); a drop of the force at a branch switch
     (two states at the same shortening) after which the force climbs above its value
     before the drop, before it falls again, is no maximum (the symmetric path losing
-    stability just before its peak: ``docs/shell_fe_snap.md``, "Tenth round");
+    stability just before its peak: ``docs/shell_fe_snap.md``, "Branch switching");
     ``F_min``: the least force after it; ``u_state0``: where the force, negative after the
     peak, returns to zero (the stable contracted state; linear interpolation), or None.
     """

@@ -23,10 +23,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .material import ShellMaterial
-from .model import ShellOptions
-from .spec import Fix, PointLoad, at_point, on_marker
-from .verification import grid_mesh
+from ..element.material import ShellMaterial
+from ..problem.linear import ShellOptions
+from ..problem.spec import Fix, PointLoad, at_point, on_marker
+from .linear import grid_mesh
 
 __all__ = ["ROOF_REFERENCE", "RoofResult", "hinged_roof"]
 
@@ -105,15 +105,15 @@ def hinged_roof(
     """Sze 3.6: the hinged roof under a central point load, followed to ``-W_C = w_max``.
 
     ``arc_length`` (default ``w_max / 60``) is the initial RMS translation increment;
-    ``arc`` other :class:`shell_fe.path_following.ArcLengthOptions`.  ``control="load"``:
+    ``arc`` other :class:`shell_fe.continuation.arc_length.ArcLengthOptions`.  ``control="load"``:
     the point load scaled by ``lambda``; ``"displacement"``: the central deflection
     prescribed (``lambda w_max``) and ``P`` its reaction (the arc length then passes the
     turning points of the deflection too).
     """
     from dataclasses import replace
 
-    from .nonlinear import NonlinearShell
-    from .path_following import ArcLengthOptions, solve_arc_length
+    from ..continuation.arc_length import ArcLengthOptions, solve_arc_length
+    from ..problem.nonlinear import NonlinearShell
 
     if nx < 2 or nphi < 2 or nx % 2 or nphi % 2:
         raise ValueError(f"nx and nphi must be even and >= 2, got {nx}, {nphi}")

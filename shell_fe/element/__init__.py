@@ -1,0 +1,2 @@
+"""The shell element in UFL: local frames, materials, the bar-consistent membrane, the linear
+energy forms and the nonlinear kinematics."""

@@ -1,0 +1,1 @@
+"""Linear algebra of the shell problems: the direct solve and SolverError."""

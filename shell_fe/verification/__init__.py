@@ -1,0 +1,1 @@
+"""Verification problems with closed-form or published answers (linear, nonlinear, snap-through)."""
