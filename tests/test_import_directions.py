@@ -69,6 +69,7 @@ SHELL_FE_LAYERS = (
             "jit",
             "element.material",
             "element.membrane",
+            "element.options",
             "problem.mesh",
             "problem.nonlinear_spec",
             "problem.spec",
@@ -95,6 +96,9 @@ SHELL_FE_LAYERS = (
             "kresling.bend",
             "kresling.bend_nl",
             "kresling.snap",
+            "kresling.snap.options",
+            "kresling.snap.result",
+            "kresling.snap.path",
         },
     ),
     # the public face and the subpackages' own modules (docstrings only: a module imports
@@ -107,19 +111,17 @@ SHELL_FE_LAYERS = (
 SHELL_FE_LAYER = {m: i for i, (_, modules) in enumerate(SHELL_FE_LAYERS) for m in modules}
 #: Today's imports of a higher ``shell_fe`` layer, ``"importer -> imported"``.  This set may
 #: only shrink: remove an entry when its import goes (the tests fail on an entry no longer
-#: needed), never add one.  Both go when ``ShellOptions`` moves from ``model`` to a module of
-#: the inputs layer.
-KNOWN_BACKWARD = {
-    # the element kinematics import the linear driver's module for ShellOptions
-    "shell_fe.element.kinematics -> shell_fe.problem.linear",
-    # model imports solve (direct_solve, SolverError), solve imports model back for the
-    # annotation ShellOptions (under TYPE_CHECKING)
-    "shell_fe.linalg.solve -> shell_fe.problem.linear",
+#: needed), never add one.  Empty since ``ShellOptions`` moved to ``element.options`` (inputs).
+KNOWN_BACKWARD: set[str] = set()
+#: Subpackages that are one module split into files (``bar_hinge/arm.py``, ``solvers.py``,
+#: ``_compiled.py`` and ``shell_fe/kresling/snap.py`` before): their modules share the
+#: subpackage's private names.  Anywhere else a private name belongs to its module.
+SPLIT_MODULES = {
+    "bar_hinge.arm",
+    "bar_hinge.solvers",
+    "bar_hinge._compiled",
+    "shell_fe.kresling.snap",
 }
-#: Subpackages that are one module split into files (``bar_hinge/arm.py``, ``solvers.py`` and
-#: ``_compiled.py`` before): their modules share the subpackage's private names.  Anywhere
-#: else a private name belongs to its module.
-SPLIT_MODULES = {"bar_hinge.arm", "bar_hinge.solvers", "bar_hinge._compiled"}
 #: Today's imports of another module's private names, ``"importer -> module.name"``.  This
 #: set may only shrink: remove an entry when its import goes (the tests fail on an entry no
 #: longer needed), never add one; a name another module needs is made public.
@@ -133,8 +135,7 @@ KNOWN_PRIVATE = {
     "bar_hinge.structure -> bar_hinge.elements._hinge_force_stiffness",
     "shell_fe.continuation.branch_switching -> shell_fe.problem.nonlinear._StepFailure",
     # the scene modules share each other's privates
-    "shell_fe.kresling.snap -> shell_fe.kresling.bend_nl._write_shapes",
-    "shell_fe.kresling.snap -> shell_fe.kresling.scene._EMPTY_MEMBRANE",
+    "shell_fe.kresling.snap.path -> shell_fe.kresling.bend_nl._write_shapes",
     # the nonlinear shell reuses the linear model's assembly helpers
     "shell_fe.problem.nonlinear -> shell_fe.problem.linear._add_point_loads",
     "shell_fe.problem.nonlinear -> shell_fe.problem.linear._entities",

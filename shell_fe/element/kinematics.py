@@ -9,7 +9,6 @@ strain vanishes under a rigid motion and linearizes to the strain of the linear 
 
 from __future__ import annotations
 
-from ..problem.linear import ShellOptions
 from .forms import (
     ShellFields,
     bending_energy,
@@ -19,6 +18,7 @@ from .forms import (
     psri_weight,
     shear_energy,
 )
+from .options import ShellOptions
 
 __all__ = [
     "NONLINEAR_DEGREES",

@@ -25,7 +25,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..problem.linear import ShellOptions, solve_shell
+from ..element.options import ShellOptions
+from ..problem.linear import solve_shell
 from .scene import DEFAULT_VERTEX_SIZE, KreslingScene, kresling_scene
 
 __all__ = [

@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..problem.linear import ShellOptions
+from ..element.options import ShellOptions
 from .bend import KRESLING_OPTIONS, kresling_scene, vertex_values
 
 __all__ = ["FENonlinearBendResult", "kresling_bend_fe_nonlinear"]

@@ -15,7 +15,7 @@ from ..problem.mesh import ShellMesh, mesh_from_arrays
 from ..problem.spec import Fix, at_point, on_regions
 from .sections import kresling_sections
 
-__all__ = ["DEFAULT_VERTEX_SIZE", "KreslingScene", "kresling_scene"]
+__all__ = ["DEFAULT_VERTEX_SIZE", "KreslingScene", "kresling_scene", "snap_scene"]
 
 #: Element length along the strips at the ring vertices (the mountain-slit ends) used by
 #: :func:`kresling_bend_fe` whenever ``strip_along`` is given and ``vertex_size="auto"`` [m].
@@ -217,3 +217,93 @@ def _EMPTY_MEMBRANE():
     from ..element.membrane import BarMembrane
 
     return BarMembrane(np.zeros((0, 3, 3)), np.zeros((0, 3)), np.zeros(0, dtype=np.int64))
+
+
+def snap_scene(
+    design,
+    u_max: float,
+    *,
+    h: float,
+    strip_width: float,
+    stiffness=None,
+    facet_bending_factor: float = 100.0,
+    min_elements_across: int = 1,
+    strip_along: float | None = None,
+    vertex_size: float | None = None,
+    grading: float = 0.5,
+    membrane: str = "bar",
+    strip_end: float | None = None,
+    strip_end_size: float | None = None,
+    comm=None,
+):
+    """Mesh, sections, membrane and supports of the snap of one module at state (1).
+
+    Returns ``(shell_mesh, materials, membrane, fixes, load, top_centre, kresling_mesh,
+    n_vertices, tags)``: the last fix prescribes ``u_z = -u_max`` on the top plate (for
+    displacement control); without it the top plate is free in ``z`` and ``load``, a
+    uniform surface load of 1 N in total on it toward the base (the bar-hinge scene's
+    equal axial node forces), drives it.  ``top_centre`` is the centre vertex of the top
+    plate [m].
+    """
+    from mpi4py import MPI
+
+    from ..problem.mesh import mesh_from_arrays
+    from ..problem.spec import Fix, SurfaceLoad, on_regions
+    from .sections import kresling_sections
+
+    comm = MPI.COMM_WORLD if comm is None else comm
+    if membrane not in ("bar", "isotropic"):
+        raise ValueError(f"membrane must be 'bar' or 'isotropic', got {membrane!r}")
+    payload = None
+    km = None
+    bar_membrane = _EMPTY_MEMBRANE() if membrane == "bar" else None
+    if comm.rank == 0:
+        from bar_hinge.kresling import KreslingStiffness
+        from meshes.surface import MeshOptions, mesh_modules
+
+        from .sections import kresling_bar_membrane
+
+        km = mesh_modules(
+            design,
+            [1],
+            MeshOptions(
+                strip_width=strip_width,
+                h=h,
+                min_elements_across=min_elements_across,
+                strip_along=strip_along,
+                vertex_size=vertex_size,
+                grading=grading,
+                strip_end=strip_end,
+                strip_end_size=strip_end_size,
+            ),
+        )
+        if membrane == "bar":
+            bar_membrane = kresling_bar_membrane(km, stiffness or KreslingStiffness())
+        payload = dict(points=km.points, triangles=km.triangles, group=km.group)
+        tags = km.group_tags
+        asm = km.assembly
+        top_ring = asm.n_rings - 1
+        centre = km.points[km.node_vertex][asm.ring_centres[top_ring]]
+        area = float(km.areas()[km.group == tags[f"end_polygon_{top_ring}"]].sum())
+        meta = (tags, centre, area)
+    else:
+        meta = None
+    tags, centre, area = comm.bcast(meta, root=0)
+    for name in ("end_polygon_0", "end_polygon_2"):
+        if name not in tags:
+            raise RuntimeError(f"mesh has no plate {name!r}")
+    sm = mesh_from_arrays(
+        payload["points"] if payload else None,
+        payload["triangles"] if payload else None,
+        payload["group"] if payload else None,
+        region_names=tags,
+        comm=comm,
+    )
+    sections = kresling_sections(design, stiffness, strip_width, facet_bending_factor)
+    bottom, top = on_regions("end_polygon_0"), on_regions("end_polygon_2")
+    fixes = [Fix(bottom, "u", (0, 1, 2)), Fix(top, "u", (0, 1))]
+    load = SurfaceLoad((0.0, 0.0, -1.0 / area), top)
+    fixes.append(Fix(top, "u", (2,), -u_max))
+    n_vertices = len(payload["points"]) if payload else 0
+    materials = sections.by_group(tags)
+    return sm, materials, bar_membrane, tuple(fixes), load, tuple(centre), km, n_vertices, tags

@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 if TYPE_CHECKING:
-    from ..problem.linear import ShellOptions
+    from ..element.options import ShellOptions
 
 __all__ = ["SolverError", "direct_solve"]
 

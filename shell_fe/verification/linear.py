@@ -42,7 +42,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..element.material import ShellMaterial
-from ..problem.linear import ShellOptions, solve_shell
+from ..element.options import ShellOptions
+from ..problem.linear import solve_shell
 from ..problem.mesh import ShellMesh, mesh_from_arrays
 from ..problem.spec import Fix, LineLoad, PointLoad, SurfaceLoad, at_point, on_marker
 

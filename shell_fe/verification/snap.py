@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..element.material import ShellMaterial
-from ..problem.linear import ShellOptions
+from ..element.options import ShellOptions
 from ..problem.spec import Fix, PointLoad, at_point, on_marker
 from .linear import grid_mesh
 

@@ -1,229 +1,26 @@
-"""Axial snap-through of one Kresling module in the geometrically nonlinear shell model.
-
-The scene of :func:`bar_hinge.snap.axial_snap_through` in FE: one module (two cells of
-opposite chirality, rings 0, 1, 2), built stress-free at state (1), the sections, the
-bar-consistent membrane and the mesh rule of the FE bend (:mod:`shell_fe.kresling.scene`).
-
-Supports (as the bar-hinge scene):
-
-* bottom end polygon ``end_polygon_0``: every displacement of its plate fixed (the bar-hinge
-  scene clamps every bottom node); rotations free;
-* top end polygon ``end_polygon_2``: ``u_x = u_y = 0`` on its plate (the bar-hinge scene holds
-  the top nodes in ``x`` and ``y``: the end polygons do not turn relative to each other), and
-  ``u_z = -u`` prescribed, ``u`` the shortening (the bar-hinge scene loads the top nodes by
-  equal axial forces; by the ``N``-fold symmetry of the module they move equally, so the two
-  controls describe the same path); rotations free.
-
-Path (:func:`kresling_snap_fe`): displacement control of ``u``
-(:meth:`shell_fe.problem.nonlinear.NonlinearShell.solve_path`, ``require_stable=False``) to
-``switch_fraction`` of ``L_(1) - L_(0)``, then
-:func:`shell_fe.continuation.arc_length.solve_arc_length` with ``lambda`` scaling the
-prescribed ``u`` (``control="displacement"``), which follows the path where it turns back
-in ``u``, to ``stroke_factor`` times the stroke.  The compressive force ``F`` is minus the
-reaction of the ``u_z`` support of the top plate.  Under
-displacement control the force limit point (``F_snap``) is no limit point of the path: the
-negative pivots of the tangent recorded at every state mean bifurcations or turns in
-``u``, not the force maximum.  The symmetric path of every design run loses stability
-well before state (0) (several negative pivots at once, or a failure of the arc length
-next to a singular tangent): there the module moves, at the fixed shortening (or a
-``switch_step`` further), to the stable state the energy descent of
-:mod:`shell_fe.continuation.branch_switching` finds from the state perturbed along the lowest
-eigenvector of the tangent, and the arc length goes on from it (``docs/shell_fe_snap.md``,
-"Branch switching").  With ``checkpoint`` the path state is written after every converged
-state and a later call resumes from it, on any number of ranks
-(:mod:`shell_fe.continuation.checkpoint`).
-
-Contact between facets is not modelled (``docs/shell_fe_snap.md``).
-"""
+"""The path of the FE snap: :func:`kresling_snap_fe`, the branch switch records, the
+displacement steps past the first loss of stability and the energy probe."""
 
 from __future__ import annotations
 
 import json
 import time
-from dataclasses import dataclass
 
 import numpy as np
 
-from ..problem.linear import ShellOptions
-
-__all__ = ["FESnapResult", "SnapEnergy", "kresling_snap_fe"]
-
-#: Energy terms of the shell (``shell_fe.element.kinematics.nonlinear_energy``).
-TERMS = ("membrane", "bending", "shear", "drilling")
-#: Regions of the energy split (the mesh groups, the plates merged into ``polygon``).
-REGIONS = ("facet", "crease_valley", "crease_facet_polygon", "crease_mountain", "polygon")
-#: The arc-length phase stops when the shortening has decreased for this many steps (the
-#: symmetric path turning back at a bifurcation; ``docs/shell_fe_snap.md``).
-TURN_STEPS = 3
-#: Path-following methods of :func:`kresling_snap_fe`.
-METHODS = ("arc-length", "displacement")
-
-#: The shell options of the snap (``kresling_snap_fe(options=None)``):
-#: ``shell_fe.kresling.bend.KRESLING_OPTIONS`` (exactly integrated membrane) with the drilling
-#: length of the smallest height of each triangle instead of its diameter.  In the long,
-#: narrow elements of the crease bands the diameter made the penalty too weak to hold the
-#: drilling rotation, and F_snap fell with every refinement across the bands without
-#: converging; with the height, 2 and 4 elements across each half strip give the same
-#: F_snap to 0.001 % (``docs/shell_fe_snap.md``, "The drilling length of the snap").
-SNAP_OPTIONS = ShellOptions(membrane_integration="full", drilling_length="height")
-
-#: The mesh of the F_snap error estimate (``kresling_snap_fe`` keywords, m): crease bands
-#: 16 mm along with two elements across each half strip, unstructured strip ends of
-#: 0.5 mm with elements of 0.5 mm at the ring vertices, the plates graded from 62.5 um there
-#: (``shell_fe.kresling.scene.DEFAULT_VERTEX_SIZE``; ``h`` is inert on these graded meshes).  For
-#: (8, 0.8, 30) with w = 1 mm: 142509 DOFs, F_snap 3.650 N with a mesh error estimate of
-#: 1.1 %, the whole path in 589 s on two ranks (``docs/shell_fe_snap.md``, "F_snap of
-#: (8, 0.8, 30): mesh study and error estimate"); other designs and strip widths were not studied on it.
-FINE_MESH = {
-    "h": 48e-3,
-    "strip_along": 16e-3,
-    "min_elements_across": 4,
-    "strip_end": 0.5e-3,
-    "strip_end_size": 0.5e-3,
-}
-#: How the arc-length method goes on after its first branch switch.
-CONTINUATIONS = ("displacement", "arc-length")
-#: Iterations of one displacement step of the continuation before it is refused (the
-#: next step is of the smallest size); a step of the smallest size may take a whole
-#: energy descent (a jump, :data:`JUMP_ITERATIONS`).
-STEP_ITERATIONS = 30
-#: Iterations of the descent of a step of the smallest size that goes on as the jump.
-JUMP_ITERATIONS = 1000
-
-
-def default_arc_options():
-    """The :class:`shell_fe.continuation.arc_length.ArcLengthOptions` of the snap (its arc length
-    is set to ``stroke / n_steps`` by :func:`kresling_snap_fe`): at most 400 steps, 6
-    iterations aimed at, 15 at most, a step given up after 3 attempts (the branch
-    switching goes on from there; ``docs/shell_fe_snap.md``, "Run time"), and the arc
-    length never above its first value (``max_arc_factor`` 1), so that the states around
-    the limit point stay as close as ``n_steps`` asks: where the Newton iterations are few
-    the step control would otherwise grow it fourfold, and F_snap, the parabola vertex
-    through the three states around the peak, would come from states 5-10 mm apart
-    (1.5 % off on the coarse mesh of the tests)."""
-    from ..continuation.arc_length import ArcLengthOptions
-
-    return ArcLengthOptions(
-        1.0,
-        max_steps=400,
-        desired_iterations=6,
-        max_iterations=15,
-        max_attempts=3,
-        max_arc_factor=1.0,
-    )
-
-
-@dataclass(frozen=True)
-class SnapEnergy:
-    """Strain energy along the path by region and term.
-
-    Attributes
-    ----------
-    regions : tuple of str
-        ``facet``, ``crease_valley``, ``crease_facet_polygon``, ``crease_mountain``
-        (the half strips along the mountain slits), ``polygon`` (end and middle plates).
-    terms : tuple of str
-        ``membrane``, ``bending``, ``shear``, ``drilling``.
-    values : (n_states, n_regions, n_terms) array
-        Strain energy [J].
-    """
-
-    regions: tuple
-    terms: tuple
-    values: np.ndarray
-
-    def total(self) -> np.ndarray:
-        """Total strain energy per state [J]."""
-        return self.values.sum(axis=(1, 2))
-
-    def by_region(self, k: int) -> dict[str, float]:
-        """Energy per region at state ``k`` [J]."""
-        return {r: float(self.values[k, i].sum()) for i, r in enumerate(self.regions)}
-
-    def by_term(self, k: int) -> dict[str, float]:
-        """Energy per term at state ``k`` [J]."""
-        return {t: float(self.values[k, :, j].sum()) for j, t in enumerate(self.terms)}
-
-
-@dataclass(frozen=True)
-class FESnapResult:
-    """The FE axial snap-through path of one module (SI units).
-
-    Attributes
-    ----------
-    complete : bool
-        Whether the path reached ``stroke_factor`` times the stroke (False only with
-        ``allow_partial``).
-    ending : str
-        ``"complete"``, or why the path ended (turned back, step limit, the arc-length
-        failure message).
-    u : (n + 1,) array
-        Shortening of the module (top plate displacement toward the base) [m], 0 first.
-    force : (n + 1,) array
-        Compressive force on the top plate [N].
-    F_snap : float
-        Force at the first limit point (the first local maximum; the refined parabola
-        vertex through the three states around it) [N]; the largest force if the path
-        has no limit point.
-    u_snap : float
-        Shortening at ``F_snap`` [m].
-    F_min : float
-        Least force after the limit point [N] (negative: bistable).
-    bistable : bool
-        Whether the force is negative after the limit point.
-    u_state0 : float or None
-        Shortening at which the force, negative after the limit point, returns to zero
-        (linear interpolation between states; the FE's stable state (0)) [m]; None if it
-        does not within the stroke followed.
-    stroke : float
-        ``L_(1) - L_(0)`` of the design [m].
-    energy : SnapEnergy
-        Strain energy by region and term at every state.
-    negative_pivots : (n + 1,) int array
-        Negative pivots of the displacement-controlled tangent at every state.
-    n_dofs, steps, newton_iterations, cutbacks : int
-    method : str
-        ``"displacement control"`` or the arc length (with ``+ branch switching`` when a
-        switch was made).
-    h, strip_width : float
-        Mesh size and crease strip width [m].
-    runtime : float
-        Wall time, meshing included [s].
-    vertex_size : float or None
-        Element length at the ring vertices [m] (None: not graded).
-    options : ShellOptions or None
-        The shell options of the run (its drilling penalty, ``drilling_factor`` and
-        ``drilling_length``, is part of the model: ``docs/shell_fe_snap.md``).
-    switches : tuple of dict
-        The branch switches (:func:`_switch_branch`): where the followed branch lost
-        stability, the shortening, the forces before and after, the eigenvalues (where
-        they were computed: after a loss of stability, or where the unperturbed descent
-        of a failed step found no stable state), the pivot counts and the energies.
-    """
-
-    complete: bool
-    ending: str
-    u: np.ndarray
-    force: np.ndarray
-    F_snap: float
-    u_snap: float
-    F_min: float
-    bistable: bool
-    u_state0: float | None
-    stroke: float
-    energy: SnapEnergy
-    negative_pivots: np.ndarray
-    n_dofs: int
-    steps: int
-    newton_iterations: int
-    cutbacks: int
-    method: str
-    h: float
-    strip_width: float
-    runtime: float
-    vertex_size: float | None = None
-    switches: tuple = ()
-    options: object = None
+from ..scene import snap_scene
+from .options import (
+    CONTINUATIONS,
+    JUMP_ITERATIONS,
+    METHODS,
+    REGIONS,
+    SNAP_OPTIONS,
+    STEP_ITERATIONS,
+    TERMS,
+    TURN_STEPS,
+    default_arc_options,
+)
+from .result import FESnapResult, SnapEnergy, snap_summary
 
 
 def _switch_record(u: float, force: float, neg: int, amplitude: float, failure) -> dict:
@@ -278,7 +75,7 @@ def _switch_branch(
     ``neg = 0`` first the unperturbed descent from the tangent predictor, the eigenpairs
     and the perturbed one only if it finds no stable state.  Returns a record (keys named
     with their units); on failure the state is left at ``lam``."""
-    from ..continuation.branch_switching import descend_to_stable, lowest_eigenpairs
+    from ...continuation.branch_switching import descend_to_stable, lowest_eigenpairs
 
     record = _switch_record(shortening(problem), force_of(problem), neg, amplitude, failure)
 
@@ -399,7 +196,7 @@ class _DisplacementSteps:
         (a step of ``du_min`` with ``allow_jump`` whose descent needed more than
         :data:`STEP_ITERATIONS` iterations) also ``"descent"``, its
         :class:`shell_fe.continuation.branch_switching.DescentResult`."""
-        from ..continuation.branch_switching import descend_to_stable
+        from ...continuation.branch_switching import descend_to_stable
 
         prob = self.problem
         w = prob.w
@@ -473,97 +270,6 @@ def _check_resumed_force(force: float, stored, path) -> None:
         )
 
 
-def snap_scene(
-    design,
-    u_max: float,
-    *,
-    h: float,
-    strip_width: float,
-    stiffness=None,
-    facet_bending_factor: float = 100.0,
-    min_elements_across: int = 1,
-    strip_along: float | None = None,
-    vertex_size: float | None = None,
-    grading: float = 0.5,
-    membrane: str = "bar",
-    strip_end: float | None = None,
-    strip_end_size: float | None = None,
-    comm=None,
-):
-    """Mesh, sections, membrane and supports of the snap of one module at state (1).
-
-    Returns ``(shell_mesh, materials, membrane, fixes, load, top_centre, kresling_mesh,
-    n_vertices, tags)``: the last fix prescribes ``u_z = -u_max`` on the top plate (for
-    displacement control); without it the top plate is free in ``z`` and ``load``, a
-    uniform surface load of 1 N in total on it toward the base (the bar-hinge scene's
-    equal axial node forces), drives it.  ``top_centre`` is the centre vertex of the top
-    plate [m].
-    """
-    from mpi4py import MPI
-
-    from ..problem.mesh import mesh_from_arrays
-    from ..problem.spec import Fix, SurfaceLoad, on_regions
-    from .scene import _EMPTY_MEMBRANE
-    from .sections import kresling_sections
-
-    comm = MPI.COMM_WORLD if comm is None else comm
-    if membrane not in ("bar", "isotropic"):
-        raise ValueError(f"membrane must be 'bar' or 'isotropic', got {membrane!r}")
-    payload = None
-    km = None
-    bar_membrane = _EMPTY_MEMBRANE() if membrane == "bar" else None
-    if comm.rank == 0:
-        from bar_hinge.kresling import KreslingStiffness
-        from meshes.surface import MeshOptions, mesh_modules
-
-        from .sections import kresling_bar_membrane
-
-        km = mesh_modules(
-            design,
-            [1],
-            MeshOptions(
-                strip_width=strip_width,
-                h=h,
-                min_elements_across=min_elements_across,
-                strip_along=strip_along,
-                vertex_size=vertex_size,
-                grading=grading,
-                strip_end=strip_end,
-                strip_end_size=strip_end_size,
-            ),
-        )
-        if membrane == "bar":
-            bar_membrane = kresling_bar_membrane(km, stiffness or KreslingStiffness())
-        payload = dict(points=km.points, triangles=km.triangles, group=km.group)
-        tags = km.group_tags
-        asm = km.assembly
-        top_ring = asm.n_rings - 1
-        centre = km.points[km.node_vertex][asm.ring_centres[top_ring]]
-        area = float(km.areas()[km.group == tags[f"end_polygon_{top_ring}"]].sum())
-        meta = (tags, centre, area)
-    else:
-        meta = None
-    tags, centre, area = comm.bcast(meta, root=0)
-    for name in ("end_polygon_0", "end_polygon_2"):
-        if name not in tags:
-            raise RuntimeError(f"mesh has no plate {name!r}")
-    sm = mesh_from_arrays(
-        payload["points"] if payload else None,
-        payload["triangles"] if payload else None,
-        payload["group"] if payload else None,
-        region_names=tags,
-        comm=comm,
-    )
-    sections = kresling_sections(design, stiffness, strip_width, facet_bending_factor)
-    bottom, top = on_regions("end_polygon_0"), on_regions("end_polygon_2")
-    fixes = [Fix(bottom, "u", (0, 1, 2)), Fix(top, "u", (0, 1))]
-    load = SurfaceLoad((0.0, 0.0, -1.0 / area), top)
-    fixes.append(Fix(top, "u", (2,), -u_max))
-    n_vertices = len(payload["points"]) if payload else 0
-    materials = sections.by_group(tags)
-    return sm, materials, bar_membrane, tuple(fixes), load, tuple(centre), km, n_vertices, tags
-
-
 class _EnergyProbe:
     """Strain energy by region and term of a :class:`NonlinearShell` state (compiled once)."""
 
@@ -572,8 +278,8 @@ class _EnergyProbe:
         import ufl
         from dolfinx import fem
 
-        from ..element.kinematics import nonlinear_energy
-        from ..jit import nonlinear_jit_options
+        from ...element.kinematics import nonlinear_energy
+        from ...jit import nonlinear_jit_options
 
         msh = problem.shell_mesh.mesh
         Q = fem.functionspace(msh, ("DG", 0))
@@ -739,10 +445,10 @@ def kresling_snap_fe(
     """
     from dataclasses import replace
 
-    from ..continuation.arc_length import solve_arc_length
-    from ..linalg.solve import SolverError
-    from ..problem.nonlinear import NewtonOptions, NonlinearShell
-    from .bend import vertex_values
+    from ...continuation.arc_length import solve_arc_length
+    from ...linalg.solve import SolverError
+    from ...problem.nonlinear import NewtonOptions, NonlinearShell
+    from ..bend import vertex_values
 
     if method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}, got {method!r}")
@@ -751,7 +457,7 @@ def kresling_snap_fe(
     if isinstance(vertex_size, str):
         if vertex_size != "auto":
             raise ValueError(f"vertex_size must be a size [m], 'auto' or None, got {vertex_size!r}")
-        from .scene import DEFAULT_VERTEX_SIZE
+        from ..scene import DEFAULT_VERTEX_SIZE
 
         vertex_size = DEFAULT_VERTEX_SIZE if strip_along is not None else None
     if not (0.0 < switch_fraction < stroke_factor):
@@ -839,7 +545,7 @@ def kresling_snap_fe(
         ending = "complete"
         ck = None
         if checkpoint is not None:
-            from ..continuation import checkpoint as snap_checkpoint
+            from ...continuation import checkpoint as snap_checkpoint
 
             table = snap_checkpoint.CellTable(problem.w.function_space)
 
@@ -1199,7 +905,7 @@ def kresling_snap_fe(
         problem.destroy()
     not_written = None
     if frames:
-        from .bend_nl import _write_shapes
+        from ..bend_nl import _write_shapes
 
         try:
             _write_shapes(km, frames, vtk_path)
@@ -1242,49 +948,3 @@ def kresling_snap_fe(
 
         raise OutputNotWritten(not_written, result) from not_written
     return result
-
-
-def snap_summary(u: np.ndarray, force: np.ndarray) -> tuple:
-    """``(F_snap, u_snap, F_min, bistable, u_state0)`` of a force-shortening path.
-
-    ``F_snap``: the first local maximum, refined by the parabola through the three states
-    around it (the largest force if there is none); a drop of the force at a branch switch
-    (two states at the same shortening) after which the force climbs above its value
-    before the drop, before it falls again, is no maximum (the symmetric path losing
-    stability just before its peak: ``docs/shell_fe_snap.md``, "Branch switching");
-    ``F_min``: the least force after it; ``u_state0``: where the force, negative after the
-    peak, returns to zero (the stable contracted state; linear interpolation), or None.
-    """
-    u, force = np.asarray(u, float), np.asarray(force, float)
-    du = np.diff(u)
-    at_switch = np.abs(du) <= 1e-12 * max(float(np.abs(u).max(initial=0.0)), 1e-300)
-    falling = np.flatnonzero(np.diff(force) < 0)
-    i = int(np.argmax(force))
-    for k in falling:
-        if at_switch[k]:
-            j = k + 1
-            while j < len(force) - 1 and (force[j + 1] >= force[j] or at_switch[j]):
-                j += 1
-            if force[k + 1 : j + 1].max() > force[k]:
-                continue
-        i = int(k)
-        break
-    F_snap, u_snap = float(force[i]), float(u[i])
-    if 0 < i < len(force) - 1 and u[i - 1] < u[i] < u[i + 1]:
-        c = np.polyfit(u[i - 1 : i + 2], force[i - 1 : i + 2], 2)
-        if c[0] < 0:
-            xv = -c[1] / (2 * c[0])
-            if u[i - 1] <= xv <= u[i + 1]:
-                F_snap, u_snap = float(max(np.polyval(c, xv), force[i])), float(xv)
-    after = force[i:]
-    F_min = float(after.min())
-    bistable = bool(F_min < 0)
-    u0 = None
-    neg = np.flatnonzero(after < 0)
-    if len(neg):
-        back = np.flatnonzero(after[neg[0] :] >= 0)
-        if len(back):
-            j = i + int(neg[0]) + int(back[0])
-            t = -force[j - 1] / (force[j] - force[j - 1])
-            u0 = float(u[j - 1] + t * (u[j] - u[j - 1]))
-    return F_snap, u_snap, F_min, bistable, u0
