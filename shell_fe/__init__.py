@@ -1,7 +1,39 @@
-"""Linear faceted shell finite elements (DOLFINx) and the Kresling three-point bend.
+"""Faceted shell finite elements (DOLFINx), linear and geometrically nonlinear, and the
+Kresling scenes on them (three-point bend, axial snap).
 
-Heavy packages (dolfinx, petsc4py, mpi4py) are imported inside the functions
-that need them, never at package import.  See ``docs/shell_fe.md``.
+Heavy packages (dolfinx, petsc4py, mpi4py) are imported inside the functions that need them,
+never at package import.  This module exports the public names of the linear model; every
+other name is imported from its module.  See ``docs/shell_fe.md``.
+
+Layout (the subpackages group the modules by subject; the import layers of
+``docs/STANDARDS.md`` cut across them):
+
+* ``element/`` -- the element in UFL: ``options`` (:class:`ShellOptions`), ``frames``,
+  ``material``, ``membrane`` (the bar-consistent membrane), ``forms`` (the linear energy
+  forms), ``kinematics`` (the nonlinear strains and energy).
+* ``problem/`` -- a problem on a mesh: ``mesh``, ``spec`` (supports, loads, locators),
+  ``nonlinear_spec`` (line moments, Newton options, the path record), ``linear``
+  (assembly and :func:`solve_shell`), ``nonlinear`` (``NonlinearShell``: residual, tangent,
+  reactions, probes, the Newton path).
+* ``linalg/`` -- ``solve`` (the direct solve, :class:`SolverError`), ``inertia`` (the MUMPS
+  LDL^T with its negative pivots, the round-off floor).
+* ``continuation/`` -- ``arc_length`` (a split module: options and records, the step's
+  parts, the stepper), ``branch_switching`` (eigenpairs of the tangent, the energy
+  descent), ``checkpoint`` (the snap path's checkpoints).
+* ``verification/`` -- ``linear``, ``nonlinear``, ``snap`` (problems with known answers).
+* ``kresling/`` -- ``sections``, ``specimen``, ``scene`` (the meshes and supports of the bend
+  and the snap), ``bend``, ``bend_nl``, ``snap`` (a split module: options, result, path).
+* ``availability`` and ``jit`` stay at the top: the command line and the tests import them
+  without the FE stack.
+
+Where this differs from the plan of the redesign: the prescribed-displacement record stays a
+private class of ``problem.nonlinear`` and the probes are methods of the nonlinear shell
+(moving them out would make private names cross modules); eigenpairs stay in
+``continuation.branch_switching`` with the descent that uses them, which, like
+``checkpoint``, still imports dolfinx and UFL inside its functions (the continuation has no
+problem protocol yet); ``kresling.snap.path`` keeps :func:`kresling_snap_fe` whole, so it is
+over 500 lines (the function alone is 620), and the helpers with more than eight arguments
+stay in its file because the per-file ignores of the size gates may not grow.
 """
 
 from __future__ import annotations
