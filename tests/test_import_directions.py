@@ -78,13 +78,20 @@ SHELL_FE_LAYERS = (
     # the element: local frames, the energy forms and the nonlinear kinematics (UFL)
     ("element", {"element.frames", "element.forms", "element.kinematics"}),
     # the direct solve (LU/LDL^T, backward error) and SolverError
-    ("linear algebra", {"linalg.solve"}),
+    ("linear algebra", {"linalg.solve", "linalg.inertia"}),
     ("linear model", {"problem.linear"}),
     ("nonlinear model", {"problem.nonlinear"}),
     # arc length, leaving an unstable equilibrium, checkpoints of the snap path
     (
         "path following",
-        {"continuation.arc_length", "continuation.branch_switching", "continuation.checkpoint"},
+        {
+            "continuation.arc_length",
+            "continuation.arc_length.options",
+            "continuation.arc_length.parts",
+            "continuation.arc_length.stepper",
+            "continuation.branch_switching",
+            "continuation.checkpoint",
+        },
     ),
     ("verification", {"verification.linear", "verification.nonlinear", "verification.snap"}),
     (
@@ -114,13 +121,15 @@ SHELL_FE_LAYER = {m: i for i, (_, modules) in enumerate(SHELL_FE_LAYERS) for m i
 #: needed), never add one.  Empty since ``ShellOptions`` moved to ``element.options`` (inputs).
 KNOWN_BACKWARD: set[str] = set()
 #: Subpackages that are one module split into files (``bar_hinge/arm.py``, ``solvers.py``,
-#: ``_compiled.py`` and ``shell_fe/kresling/snap.py`` before): their modules share the
-#: subpackage's private names.  Anywhere else a private name belongs to its module.
+#: ``_compiled.py``, ``shell_fe/kresling/snap.py`` and ``continuation/arc_length.py``
+#: before): their modules share the subpackage's private names.  Anywhere else a private
+#: name belongs to its module.
 SPLIT_MODULES = {
     "bar_hinge.arm",
     "bar_hinge.solvers",
     "bar_hinge._compiled",
     "shell_fe.kresling.snap",
+    "shell_fe.continuation.arc_length",
 }
 #: Today's imports of another module's private names, ``"importer -> module.name"``.  This
 #: set may only shrink: remove an entry when its import goes (the tests fail on an entry no

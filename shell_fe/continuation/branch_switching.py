@@ -25,7 +25,7 @@ dynamic jump to a distant one otherwise).  This module finds that state:
   local minimum of the energy at the prescribed values).
 
 The public methods of ``nonlinear.py`` are used, and its MUMPS LDL^T with the inertia
-(:func:`shell_fe.problem.nonlinear.factor_with_inertia`, shared with the arc length and Newton);
+(:func:`shell_fe.linalg.inertia.factor_with_inertia`, shared with the arc length and Newton);
 the FE snap uses its ``_factor``/``_tangent_predictor`` for the shifted predictor of a
 switch.
 """
@@ -301,7 +301,8 @@ def descend_to_stable(
     """
     from petsc4py import PETSc
 
-    from ..problem.nonlinear import _StepFailure, factor_with_inertia, round_off_floor
+    from ..linalg.inertia import factor_with_inertia, round_off_floor
+    from ..problem.nonlinear import _StepFailure
 
     w = problem.w
     start = w.x.array.copy()
