@@ -13,8 +13,9 @@ Layout (the subpackages group the modules by subject; the import layers of
   forms), ``kinematics`` (the nonlinear strains and energy).
 * ``problem/`` -- a problem on a mesh: ``mesh``, ``spec`` (supports, loads, locators),
   ``nonlinear_spec`` (line moments, Newton options, the path record), ``linear``
-  (assembly and :func:`solve_shell`), ``nonlinear`` (``NonlinearShell``: residual, tangent,
-  reactions, probes, the Newton path).
+  (assembly and :func:`solve_shell`), ``nonlinear`` (a split module: ``shell``, the
+  ``NonlinearShell`` with its residual, tangent, reactions and probes, and ``path``, its
+  set-up and Newton path).
 * ``linalg/`` -- ``solve`` (the direct solve, :class:`SolverError`), ``inertia`` (the MUMPS
   LDL^T with its negative pivots, the round-off floor).
 * ``continuation/`` -- ``arc_length`` (a split module: options and records, the step's
@@ -25,6 +26,10 @@ Layout (the subpackages group the modules by subject; the import layers of
   and the snap), ``bend``, ``bend_nl``, ``snap`` (a split module: options, result, path).
 * ``availability`` and ``jit`` stay at the top: the command line and the tests import them
   without the FE stack.
+
+A split module (``problem.nonlinear``, ``continuation.arc_length``, ``kresling.snap``) is a
+subpackage whose files share their private names (``SPLIT_MODULES`` of
+``tests/test_import_directions.py``); every name is imported from the subpackage.
 
 Where this differs from the plan of the redesign: the prescribed-displacement record stays a
 private class of ``problem.nonlinear`` and the probes are methods of the nonlinear shell

@@ -80,7 +80,7 @@ SHELL_FE_LAYERS = (
     # the direct solve (LU/LDL^T, backward error) and SolverError
     ("linear algebra", {"linalg.solve", "linalg.inertia"}),
     ("linear model", {"problem.linear"}),
-    ("nonlinear model", {"problem.nonlinear"}),
+    ("nonlinear model", {"problem.nonlinear", "problem.nonlinear.shell", "problem.nonlinear.path"}),
     # arc length, leaving an unstable equilibrium, checkpoints of the snap path
     (
         "path following",
@@ -121,15 +121,16 @@ SHELL_FE_LAYER = {m: i for i, (_, modules) in enumerate(SHELL_FE_LAYERS) for m i
 #: needed), never add one.  Empty since ``ShellOptions`` moved to ``element.options`` (inputs).
 KNOWN_BACKWARD: set[str] = set()
 #: Subpackages that are one module split into files (``bar_hinge/arm.py``, ``solvers.py``,
-#: ``_compiled.py``, ``shell_fe/kresling/snap.py`` and ``continuation/arc_length.py``
-#: before): their modules share the subpackage's private names.  Anywhere else a private
-#: name belongs to its module.
+#: ``_compiled.py``, ``shell_fe/kresling/snap.py``, ``continuation/arc_length.py`` and
+#: ``problem/nonlinear.py`` before): their modules share the subpackage's private names.
+#: Anywhere else a private name belongs to its module.
 SPLIT_MODULES = {
     "bar_hinge.arm",
     "bar_hinge.solvers",
     "bar_hinge._compiled",
     "shell_fe.kresling.snap",
     "shell_fe.continuation.arc_length",
+    "shell_fe.problem.nonlinear",
 }
 #: Today's imports of another module's private names, ``"importer -> module.name"``.  This
 #: set may only shrink: remove an entry when its import goes (the tests fail on an entry no
@@ -146,10 +147,10 @@ KNOWN_PRIVATE = {
     # the scene modules share each other's privates
     "shell_fe.kresling.snap.path -> shell_fe.kresling.bend_nl._write_shapes",
     # the nonlinear shell reuses the linear model's assembly helpers
-    "shell_fe.problem.nonlinear -> shell_fe.problem.linear._add_point_loads",
-    "shell_fe.problem.nonlinear -> shell_fe.problem.linear._entities",
-    "shell_fe.problem.nonlinear -> shell_fe.problem.linear._global_count",
-    "shell_fe.problem.nonlinear -> shell_fe.problem.linear._nodal_value",
+    "shell_fe.problem.nonlinear.path -> shell_fe.problem.linear._add_point_loads",
+    "shell_fe.problem.nonlinear.path -> shell_fe.problem.linear._entities",
+    "shell_fe.problem.nonlinear.path -> shell_fe.problem.linear._global_count",
+    "shell_fe.problem.nonlinear.shell -> shell_fe.problem.linear._nodal_value",
 }
 
 

@@ -1,62 +1,23 @@
-"""The geometrically nonlinear faceted shell (total Lagrangian, finite rotations, small strains).
-
-Kinematics (per flat reference triangle, frame ``e1, e2, e3`` of :mod:`shell_fe.element.frames`,
-``P = [e1 e2]``; unknowns in the global frame, the same spaces as the linear model:
-displacement ``u`` (P2) and rotation vector ``theta`` (CR, or P2)):
-
-* rotation ``R(theta) = I + a [theta]x + b [theta]x^2`` (Rodrigues), ``a = sin t / t``,
-  ``b = (1 - cos t) / t^2``, ``t = |theta|``; for ``t^2 < ROTATION_SERIES_TOL`` the
-  Taylor series ``a = 1 - t^2/6 + t^4/120``, ``b = 1/2 - t^2/24 + t^4/720`` (no ``0/0``
-  and finite derivatives at ``theta = 0``);
-* deformed tangent vectors ``F = (I + grad u) P`` (3x2), director ``d = R e3``, rotated
-  in-plane axes ``t_a = R e_a``;
-* Green-Lagrange membrane strain ``eps = (F^T F - I) / 2``;
-* bending strain ``kappa = -sym(F^T grad(d) P)`` (reference facets are flat: ``kappa_0 = 0``);
-* transverse shear ``gamma = F^T d``;
-* drilling strain ``eps_d = (t2 . F e1 - t1 . F e2) / 2``.
-
-All four vanish under every rigid motion (``u = (Q - I) X + c``, ``R = Q``) and their
-linearizations at ``w = 0`` are exactly the strains of :func:`shell_fe.element.forms.strains`
-(``delta d = theta x e3``), so the tangent at the reference state is the linear stiffness
-matrix (test).  The energy densities and the sections are those of :mod:`shell_fe.element.forms`
-(isotropic or bar-consistent Voigt membrane, per-region materials).
-
-Limits of the rotation vector: the map is smooth everywhere but its differential is
-singular at ``|theta| = 2 pi k`` (k >= 1); a path reaching a total rotation of ``2 pi``
-(the closed roll-up of a cantilever) makes the tangent singular there and cannot be
-followed to that point.  Kinks need no special treatment: ``theta`` is a global vector
-shared by the triangles on either side of a fold.
-
-Solution: Newton under load/prescribed-displacement control with a load factor ``lambda``
-scaling every prescribed value and every load, uniform target steps ``k / n_steps`` that
-are halved on failure (:class:`NewtonOptions`), MUMPS LDL^T (Cholesky, ``SYM = 2``)
-factorizations, and a stability check of every converged state from the inertia of the
-factorized tangent (MUMPS ``INFOG(12)``, the number of negative pivots, exact with
-``ICNTL(13) = 1``; Dirichlet rows are unit diagonals and add none).
-"""
+"""The set-up of a :class:`~shell_fe.problem.nonlinear.NonlinearShell` (:meth:`create`, the
+external load vector) and its Newton path (:meth:`solve_path`), a base class of it."""
 
 from __future__ import annotations
 
 import time
 from collections.abc import Callable, Iterable, Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..element.forms import (
-    ShellFields,
-)
-from ..element.kinematics import (
-    ROTATION_SERIES_TOL,
+from ...element.kinematics import (
     nonlinear_energy,
-    nonlinear_strains,
-    rotation_map,
 )
-from ..element.material import ShellMaterial
-from ..element.membrane import BarMembrane
-from ..jit import nonlinear_jit_options
-from ..linalg.inertia import factor_with_inertia, ldlt_solver, round_off_floor
-from .linear import (
+from ...element.material import ShellMaterial
+from ...element.membrane import BarMembrane
+from ...jit import nonlinear_jit_options
+from ...linalg.inertia import round_off_floor
+from ..linear import (
     ShellOptions,
     SolverError,
     _add_point_loads,
@@ -65,20 +26,12 @@ from .linear import (
     function_space,
     shell_fields,
 )
-from .mesh import ShellMesh
-from .nonlinear_spec import LineMoment, NewtonOptions, NonlinearPath
-from .spec import Fix, LineLoad, PointLoad, SurfaceLoad
+from ..mesh import ShellMesh
+from ..nonlinear_spec import LineMoment, NewtonOptions, NonlinearPath
+from ..spec import Fix, LineLoad, PointLoad, SurfaceLoad
 
-__all__ = [
-    "ROTATION_SERIES_TOL",
-    "LineMoment",
-    "NewtonOptions",
-    "NonlinearPath",
-    "NonlinearShell",
-    "nonlinear_energy",
-    "nonlinear_strains",
-    "rotation_map",
-]
+if TYPE_CHECKING:
+    from .shell import NonlinearShell
 
 
 @dataclass
@@ -89,32 +42,8 @@ class _Prescribed:
     bc: object
 
 
-@dataclass(eq=False)
-class NonlinearShell:
-    """A nonlinear shell problem: forms, supports, loads and the Newton path solver.
-
-    Build with :meth:`create`; :meth:`solve_path` follows ``lambda`` from 0 to 1.
-    """
-
-    shell_mesh: ShellMesh
-    options: ShellOptions
-    V: object
-    w: object
-    fields: ShellFields
-    residual_form: object
-    jacobian_form: object
-    prescribed: list
-    f_ext: object
-    n_dofs: int
-    _ksp: object = field(default=None, repr=False)
-    _shifted_ksp: object = field(default=None, repr=False)
-    _A: object = field(default=None, repr=False)
-    _lift: object = field(default=None, repr=False)
-    _last_negative_pivots: int = field(default=-1, repr=False)
-    _timings: dict = field(default_factory=dict, repr=False)
-
-    def _tick(self, key: str, t0: float) -> None:
-        self._timings[key] = self._timings.get(key, 0.0) + time.perf_counter() - t0
+class _SetupAndPath:
+    """The set-up and the Newton path of :class:`NonlinearShell` (its base class)."""
 
     @classmethod
     def create(
@@ -189,102 +118,7 @@ class NonlinearShell:
         )
 
     # -- assembly -----------------------------------------------------------------------
-    @property
-    def bcs(self) -> list:
-        return [p.bc for _, _, p in self.prescribed]
 
-    def _set_prescribed(self, lam: float) -> None:
-        arr = self.w.x.array
-        for _, _, p in self.prescribed:
-            arr[p.dofs] = lam * p.value
-
-    def internal_force(self):
-        """``dU/dw`` at the current state (PETSc Vec, ghosts summed, no BC applied)."""
-        from dolfinx.fem import petsc as fpetsc
-        from petsc4py import PETSc
-
-        t0 = time.perf_counter()
-        b = fpetsc.assemble_vector(self.residual_form)
-        b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
-        self._tick("vector_assembly", t0)
-        return b
-
-    def residual(self, lam: float):
-        """Out-of-balance force ``dU/dw - lambda f_ext`` with zero Dirichlet rows (Vec)."""
-        return self.residual_and_force_norm(lam)[0]
-
-    def residual_and_force_norm(self, lam: float) -> tuple:
-        """:meth:`residual` and ``|dU/dw|_2`` over all rows (the reactions included) [N],
-        from one assembly of the internal force."""
-        from dolfinx.fem import petsc as fpetsc
-
-        b = self.internal_force()
-        force_norm = float(b.norm())
-        b.axpy(-lam, self.f_ext)
-        fpetsc.set_bc(b, self.bcs)
-        return b, force_norm
-
-    def tangent(self):
-        """The tangent stiffness at the current state (Dirichlet rows/columns: unit diagonal)."""
-        from dolfinx.fem import petsc as fpetsc
-        from petsc4py import PETSc
-
-        if self._A is None:
-            self._A = fpetsc.create_matrix(self.jacobian_form)
-        A = self._A
-        t0 = time.perf_counter()
-        A.zeroEntries()
-        fpetsc.assemble_matrix(A, self.jacobian_form, bcs=self.bcs)
-        A.assemble()
-        self._tick("matrix_assembly", t0)
-        A.setOption(PETSc.Mat.Option.SYMMETRIC, True)
-        return A
-
-    def reference_tangent(self):
-        """The tangent at ``w = 0`` without boundary conditions (for the linearization test)."""
-        from dolfinx.fem import petsc as fpetsc
-
-        saved = self.w.x.array.copy()
-        self.w.x.array[:] = 0.0
-        A = fpetsc.assemble_matrix(self.jacobian_form)
-        A.assemble()
-        self.w.x.array[:] = saved
-        return A
-
-    def _factor(self, A) -> tuple[object, int]:
-        """LDL^T of ``A`` (MUMPS); returns the KSP and the number of negative pivots."""
-        if self._ksp is None:
-            self._ksp = ldlt_solver(A.getComm().tompi4py())
-        t0 = time.perf_counter()
-        try:
-            negative, why = factor_with_inertia(self._ksp, A)
-        finally:
-            if "factorizations" not in self._timings:
-                self._timings["first_factorization"] = time.perf_counter() - t0
-            self._tick("factorization", t0)
-            self._timings["factorizations"] = self._timings.get("factorizations", 0) + 1
-        if why is not None:
-            raise _StepFailure(why)
-        return self._ksp, negative
-
-    def shifted_solver(self):
-        """A second MUMPS LDL^T solver (:func:`ldlt_solver`), kept for the life of the
-        problem, for matrices with the tangent's pattern whose factorization must not
-        replace the one in the problem's own solver (the shifted tangents of
-        :func:`shell_fe.continuation.branch_switching.descend_to_stable`).  Kept, it keeps MUMPS's
-        symbolic analysis (the ordering of the pattern) from one factorization to the
-        next; a new solver repeats it (graded h = 32 mm, 50835 DOFs, two ranks: 0.23-0.33 s
-        for the first factorization of a new solver, 0.09-0.12 s for the next ones)."""
-        if self._shifted_ksp is None:
-            self._shifted_ksp = ldlt_solver(self.shell_mesh.mesh.comm)
-        return self._shifted_ksp
-
-    def negative_pivots(self) -> int:
-        """Negative pivots of the tangent at the current state (0: stable)."""
-        _, neg = self._factor(self.tangent())
-        return neg
-
-    # -- Newton ------------------------------------------------------------------------
     def _newton(self, lam: float, newton: NewtonOptions, r_ref: float) -> tuple[int, float, float]:
         """Newton at fixed ``lambda`` from the current state; returns (iterations, |R|, R_ref)."""
         from petsc4py import PETSc
@@ -374,23 +208,6 @@ class NonlinearShell:
         finally:
             b.destroy()
             dx.destroy()
-
-    def reactions(self) -> np.ndarray:
-        """Sum of ``dU/dw`` over the owned dofs of every prescribed component, per Fix [N]."""
-        from mpi4py import MPI
-
-        b = self.internal_force()
-        local = self._sum_per_fix(b.getArray(readonly=True))
-        b.destroy()
-        return self.shell_mesh.mesh.comm.allreduce(local, op=MPI.SUM)
-
-    def _sum_per_fix(self, arr: np.ndarray) -> np.ndarray:
-        fixes: list = []
-        for _, fix, p in self.prescribed:
-            if not fixes or fixes[-1][0] is not fix:
-                fixes.append([fix, 0.0])
-            fixes[-1][1] += float(arr[p.owned].sum())
-        return np.array([s for _, s in fixes])
 
     def solve_path(
         self,
@@ -504,52 +321,6 @@ class NonlinearShell:
             runtime=time.perf_counter() - t0,
             timings={**self._timings, "failed_iterations": failed_iterations},
         )
-
-    def linear_reactions(self) -> np.ndarray:
-        """Reactions per Fix [N] of the linear problem at ``lambda = 1`` solved with the
-        tangent at ``w = 0`` (the first Newton iterate), ``K0 w1`` summed per Fix; the state
-        is reset to 0 afterwards."""
-        from dolfinx.fem import petsc as fpetsc
-        from mpi4py import MPI
-
-        self.w.x.array[:] = 0.0
-        K0 = self.reference_tangent()
-        ksp, _ = self._factor(self.tangent())
-        self._set_prescribed(1.0)
-        g = self.w.x.petsc_vec.copy()
-        self.w.x.array[:] = 0.0
-        b = g.duplicate()
-        K0.mult(g, b)
-        b.aypx(-1.0, self.f_ext)  # f_ext - K0 g
-        fpetsc.set_bc(b, self.bcs)
-        dx = b.duplicate()
-        ksp.solve(b, dx)
-        dx.axpy(1.0, g)  # w1 = g + dx
-        r = b.duplicate()
-        K0.mult(dx, r)
-        local = self._sum_per_fix(r.getArray(readonly=True))
-        for obj in (b, dx, g, r, K0):
-            obj.destroy()
-        return self.shell_mesh.mesh.comm.allreduce(local, op=MPI.SUM)
-
-    def displacement_at(self, point, tol: float = 1e-6) -> np.ndarray:
-        """Displacement [m] at the P2 node nearest ``point`` (current state)."""
-        from .linear import _nodal_value
-
-        return _nodal_value(self.w.sub(0).collapse(), point, tol)
-
-    def rotation_at(self, point, tol: float = 1e-6) -> np.ndarray:
-        """Rotation vector [rad] at the rotation node nearest ``point`` (current state)."""
-        from .linear import _nodal_value
-
-        return _nodal_value(self.w.sub(1).collapse(), point, tol)
-
-    def destroy(self) -> None:
-        """Free the PETSc objects."""
-        for obj in (self._ksp, self._shifted_ksp, self._A, self.f_ext):
-            if obj is not None:
-                obj.destroy()
-        self._ksp = self._shifted_ksp = self._A = self._lift = None
 
 
 class _StepFailure(Exception):
