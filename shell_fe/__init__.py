@@ -23,7 +23,8 @@ Layout (the subpackages group the modules by subject; the import layers of
   descent), ``checkpoint`` (the snap path's checkpoints).
 * ``verification/`` -- ``linear``, ``nonlinear``, ``snap`` (problems with known answers).
 * ``kresling/`` -- ``sections``, ``specimen``, ``scene`` (the meshes and supports of the bend
-  and the snap), ``bend``, ``bend_nl``, ``snap`` (a split module: options, result, path).
+  and the snap), ``bend``, ``bend_nl``, ``snap`` (a split module: options, result, records,
+  path).
 * ``availability`` and ``jit`` stay at the top: the command line and the tests import them
   without the FE stack.
 

@@ -105,6 +105,7 @@ SHELL_FE_LAYERS = (
             "kresling.snap",
             "kresling.snap.options",
             "kresling.snap.result",
+            "kresling.snap.records",
             "kresling.snap.path",
         },
     ),

@@ -38,8 +38,9 @@ Contact between facets is not modelled (``docs/shell_fe_snap.md``).
 One module in files (a split module: its files share their private names):
 :mod:`~shell_fe.kresling.snap.options` (the constants and options of the snap),
 :mod:`~shell_fe.kresling.snap.result` (:class:`FESnapResult`, :class:`SnapEnergy`,
-:func:`snap_summary`) and :mod:`~shell_fe.kresling.snap.path` (:func:`kresling_snap_fe`,
-the branch switch, the displacement steps and the energy probe); the scene is
+:func:`snap_summary`), :mod:`~shell_fe.kresling.snap.records` (the switch records, the energy
+probe) and :mod:`~shell_fe.kresling.snap.path` (:func:`kresling_snap_fe`, the branch switch,
+the displacement steps); the scene is
 :func:`shell_fe.kresling.scene.snap_scene`.  Every name is imported from here.
 """
 
@@ -58,14 +59,14 @@ from .options import (
     TURN_STEPS,
     default_arc_options,
 )
-from .path import _check_resumed_force as _check_resumed_force
 from .path import _DisplacementSteps as _DisplacementSteps
-from .path import _EnergyProbe as _EnergyProbe
-from .path import _record_descent as _record_descent
-from .path import _record_landing as _record_landing
 from .path import _switch_branch as _switch_branch
-from .path import _switch_record as _switch_record
 from .path import kresling_snap_fe
+from .records import _check_resumed_force as _check_resumed_force
+from .records import _EnergyProbe as _EnergyProbe
+from .records import _record_descent as _record_descent
+from .records import _record_landing as _record_landing
+from .records import _switch_record as _switch_record
 from .result import FESnapResult, SnapEnergy, snap_summary
 
 __all__ = [
