@@ -1,7 +1,7 @@
 """``kresling snap``: axial snap-through of one module from state (1) toward (0).
 
 ``--model bar-hinge`` (default): :func:`bar_hinge.snap.axial_snap_through`.
-``--model shell-fe``: :func:`shell_fe.kresling_snap_nl.kresling_snap_fe` (displacement
+``--model shell-fe``: :func:`shell_fe.kresling.snap.kresling_snap_fe` (displacement
 control to 0.1 of the stroke, then the displacement-controlled arc length, and where the
 followed branch loses stability a branch switch to the stable state at that shortening;
 ``docs/shell_fe_snap.md``, "The Kresling snap scene" and "Branch switching").
@@ -38,7 +38,7 @@ NAME = "snap"
 HELP = "axial snap-through force of a module (state 1 -> 0); forces in N"
 
 #: Default mesh size of the FE snap [mm] (strip_along = h / 2, one element across each
-#: half strip, graded to ``shell_fe.kresling_scene.DEFAULT_VERTEX_SIZE`` at the ring
+#: half strip, graded to ``shell_fe.kresling.scene.DEFAULT_VERTEX_SIZE`` at the ring
 #: vertices as the FE bend).  Not mesh-converged: coarser than ``FINE_MESH`` (``--fine``),
 #: the mesh of the F_snap error estimate (3.650 N, 1.1 %, for (8, 0.8, 30)), on which the
 #: stored paths' graded h = 48 mm is 6.1 % above in F_snap (docs/shell_fe_snap.md, "F_snap
@@ -183,7 +183,7 @@ def _run_fe(args: argparse.Namespace) -> int:
         if Path(args.checkpoint).suffix.lower() != ".npz":
             raise ValueError(f"--checkpoint must end in .npz, got {args.checkpoint!r}")
         check_output_file(args.checkpoint, "--checkpoint", resumable=True)
-        from shell_fe.snap_checkpoint import check_file
+        from shell_fe.continuation.checkpoint import check_file
 
         check_file(args.checkpoint)  # a file that cannot be resumed from: exit 2, no work
     from shell_fe.availability import require_fe
@@ -191,8 +191,8 @@ def _run_fe(args: argparse.Namespace) -> int:
     require_fe()
     from mpi4py import MPI
 
-    from shell_fe.kresling_scene import DEFAULT_VERTEX_SIZE
-    from shell_fe.kresling_snap_nl import FINE_MESH, kresling_snap_fe
+    from shell_fe.kresling.scene import DEFAULT_VERTEX_SIZE
+    from shell_fe.kresling.snap import FINE_MESH, kresling_snap_fe
 
     from ..cli import EXIT_NOT_CONVERGED
     from ..payloads import fe_snap_payload

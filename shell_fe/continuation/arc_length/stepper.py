@@ -1,302 +1,22 @@
-"""Path following through limit points: Crisfield's cylindrical arc-length method.
-
-For a :class:`shell_fe.nonlinear.NonlinearShell` whose ``lambda`` scales either its loads
-(``control="load"``, homogeneous supports) or its prescribed values (``control=
-"displacement"``, no loads).  Plain stepping in ``lambda`` is
-:meth:`NonlinearShell.solve_path`; this module is for the paths with a limit point in
-``lambda``: the hinged cylindrical roof (:mod:`shell_fe.verification_snap`) and the Kresling
-snap, whose displacement-controlled path turns back in ``u``
-(:mod:`shell_fe.kresling_snap_nl`).  ``nonlinear.py`` is used through its public methods
-(``residual``, ``tangent``, ``internal_force``, ``reactions``, the fields ``w``, ``V``,
-``f_ext``, ``prescribed``) and not modified.
-
-Method (Crisfield 1981, cylindrical arc length; the constraint on the translation dofs only,
-so that rotations [rad] and displacements do not mix in one norm):
-
-* unknowns: the state ``w`` and the load factor ``lambda``; constraint per step
-  ``|Delta u|_rms = Delta l``, ``Delta u`` the translation part of the step increment and
-  ``|.|_rms`` the root mean square over the translation dofs (so that ``Delta l`` is a
-  length comparable with the nodal displacements, independent of the mesh);
-* predictor: the secant one by default (the last converged increment scaled to the new
-  arc length; it carries the path through limit points and snap-backs, and it is far
-  closer than the tangent one where the tangent has a soft near-mechanism, as the Kresling
-  module has); on the first step, or with ``predictor="tangent"``, ``K dw_t = f_ext`` at
-  the last converged state, ``Delta lambda = s Delta l / |dw_t|`` with the sign ``s`` of
-  ``dw_t . Delta w_prev`` (``+1`` on the first step);
-* corrector: ``K dw_r = -R``, ``K dw_t = f_ext`` with the current tangent, ``delta lambda``
-  the root of the quadratic constraint that keeps the new increment closest in direction to
-  the old one (largest ``Delta w_new . Delta w_old``); a negative discriminant fails the step;
-* convergence (both): ``|R|_2 <= residual_rtol max(|lambda f_ext|_2, R_ref)`` on the free
-  dofs (``R_ref`` the largest residual of the first corrector of any step) and
-  ``|dw|_inf <= increment_rtol |w|_inf``; a step fails on no convergence in
-  ``max_iterations``, a residual growing ``divergence_factor`` above ``R_ref`` from the
-  third iteration on, a non-finite value or a failed/singular factorization;
-* step control: a failed step is retried with half the arc length (down to
-  ``Delta l_0 / 2^max_cutbacks``, or ``max_attempts`` attempts of the step, then
-  :class:`shell_fe.SolverError` with the step, the iteration, the residual and the load
-  factor); after a converged step
-  ``Delta l <- Delta l min(2, sqrt(desired_iterations / iterations))``, capped at
-  ``max_arc_factor Delta l_0``;
-* factorization: MUMPS LDL^T (PETSc Cholesky, ``SYM = 2``, ``ICNTL(13) = 1`` exact
-  inertia, ``ICNTL(24) = 1`` null pivots) of :meth:`NonlinearShell.tangent`; the number of
-  negative pivots (``INFOG(12)``) of the tangent at every converged state is recorded (it
-  is the predictor factorization of the next step, so it costs nothing extra): under load
-  control it changes by one at every limit point and bifurcation.
-
-Supports: the Dirichlet values are carried by the state ``w`` (0 from
-:meth:`NonlinearShell.create`; under displacement control ``lambda`` times the prescribed
-values, updated with the increments, whose prescribed rows are exactly ``dlambda g``);
-``control="load"`` refuses a nonzero prescribed value and ``"displacement"`` a nonzero load.
-"""
+"""The arc-length stepper: :func:`solve_arc_length`, its step and its corrector."""
 
 from __future__ import annotations
 
 import math
 import time
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
 
 import numpy as np
 
-from .solve import SolverError
-
-__all__ = ["ArcLengthOptions", "ArcLengthPath", "solve_arc_length"]
-
-
-@dataclass(frozen=True)
-class ArcLengthOptions:
-    """Step control and tolerances of :func:`solve_arc_length`.
-
-    Attributes
-    ----------
-    arc_length : float
-        Initial arc length ``Delta l_0`` (RMS of the translation increment over the
-        translation dofs, in the length unit of the mesh).
-    max_steps : int
-        Largest number of converged steps.
-    max_arc_factor : float
-        The arc length never exceeds ``max_arc_factor Delta l_0``.
-    max_cutbacks : int
-        Halvings of ``Delta l`` below ``Delta l_0`` before a step is given up.
-    max_attempts : int or None
-        Failed attempts of one step (each with half the arc length of the one before)
-        after which the step is given up, whatever its arc length (None: only
-        ``max_cutbacks`` ends it).  For a caller that has another way on, such as the
-        branch switching of the Kresling snap: a step the corrector cannot make at 1/4 of
-        its arc length seldom converges at 1/1000 of it (``docs/shell_fe_snap.md``).
-    desired_iterations : int
-        Iterations per step the step control aims at.
-    max_iterations : int
-    residual_rtol, increment_rtol : float
-    divergence_factor : float
-    rotation_scale : float
-        Length ``l_r`` that weights the rotation increments in the constraint
-        (``|Delta u|^2 + l_r^2 |Delta theta|^2``); 0 (default): translations only.
-    predictor : {"secant", "tangent"}
-        ``"secant"`` (default): from the second step on, the last converged increment
-        ``(Delta w, Delta lambda)`` scaled to the new arc length; ``"tangent"``: the
-        tangent predictor with the sign rule below, every step (the first step always).
-    verbose : bool
-    """
-
-    arc_length: float
-    max_steps: int = 200
-    max_arc_factor: float = 4.0
-    max_cutbacks: int = 10
-    max_attempts: int | None = None
-    desired_iterations: int = 5
-    max_iterations: int = 25
-    residual_rtol: float = 1e-8
-    increment_rtol: float = 1e-8
-    divergence_factor: float = 1e3
-    rotation_scale: float = 0.0
-    predictor: str = "secant"
-    verbose: bool = False
-
-    def __post_init__(self) -> None:
-        if self.predictor not in ("secant", "tangent"):
-            raise ValueError(f"predictor must be 'secant' or 'tangent', got {self.predictor!r}")
-        if not (math.isfinite(self.rotation_scale) and self.rotation_scale >= 0):
-            raise ValueError(f"rotation_scale must be >= 0, got {self.rotation_scale}")
-        if not (math.isfinite(self.arc_length) and self.arc_length > 0):
-            raise ValueError(f"arc_length must be > 0, got {self.arc_length}")
-        if not (isinstance(self.max_steps, int) and 1 <= self.max_steps <= 100_000):
-            raise ValueError(f"max_steps must be an integer in [1, 100000], got {self.max_steps}")
-        if not self.max_arc_factor >= 1:
-            raise ValueError(f"max_arc_factor must be >= 1, got {self.max_arc_factor}")
-        if not (0 <= self.max_cutbacks <= 30):
-            raise ValueError(f"max_cutbacks must be in [0, 30], got {self.max_cutbacks}")
-        if self.max_attempts is not None and not (
-            isinstance(self.max_attempts, int) and 1 <= self.max_attempts <= 31
-        ):
-            raise ValueError(
-                f"max_attempts must be None or an integer in [1, 31], got {self.max_attempts!r}"
-            )
-        if not (1 <= self.desired_iterations <= self.max_iterations):
-            raise ValueError(
-                "desired_iterations must be in [1, max_iterations], got "
-                f"{self.desired_iterations} (max_iterations {self.max_iterations})"
-            )
-        if not (0 < self.residual_rtol < 1 and 0 < self.increment_rtol < 1):
-            raise ValueError("residual_rtol and increment_rtol must be in (0, 1)")
-
-
-@dataclass(frozen=True, eq=False)
-class ArcLengthPath:
-    """Converged states of an arc-length path (index 0: the reference state).
-
-    Attributes
-    ----------
-    load_factor : (n + 1,) array
-    probes : dict
-        ``name -> (n + 1,) array`` of the probe values at every state.
-    iterations : (n + 1,) int array
-        Corrector iterations of the step (failed attempts included).
-    residuals : (n + 1,) array
-        Final residual norm of each step.
-    negative_pivots : (n + 1,) int array
-        Negative pivots of the tangent (load control) at each converged state.
-    arc_lengths : (n + 1,) array
-        Arc length of each step (0 first).
-    cutbacks : int
-    n_dofs : int
-    runtime : float
-        Wall time [s].
-    """
-
-    load_factor: np.ndarray
-    probes: dict
-    iterations: np.ndarray
-    residuals: np.ndarray
-    negative_pivots: np.ndarray
-    arc_lengths: np.ndarray
-    cutbacks: int
-    n_dofs: int
-    runtime: float
-
-
-class _Failure(Exception):
-    def __init__(self, reason: str, iteration: int = 0, residual: float = float("nan")):
-        super().__init__(reason)
-        self.reason, self.iteration, self.residual = reason, iteration, residual
-
-
-class _LoadDirection:
-    """The right-hand side of the response per unit ``lambda`` under load control."""
-
-    def __init__(self, problem) -> None:
-        self.f = problem.f_ext
-        self.norm = float(self.f.norm())
-
-    def __call__(self):
-        return self.f
-
-    def destroy(self) -> None:
-        pass
-
-
-class _DisplacementDirection:
-    """``-K_fc g`` on the free rows (forward difference) and ``g`` on the prescribed rows."""
-
-    def __init__(self, problem) -> None:
-        self.problem = problem
-        self.g = problem.w.x.petsc_vec.duplicate()
-        self.g.set(0.0)
-        arr = self.g.getArray()
-        n_owned = len(arr)
-        for item in problem.prescribed:
-            p = item[2]
-            dofs = np.asarray(p.dofs)
-            arr[dofs[dofs < n_owned]] = float(p.value)
-        self.g.setArray(arr)
-        self.q = self.g.duplicate()
-        self.free = self.g.duplicate()  # 1 on the free rows
-        self.free.setArray((arr == 0).astype(float))
-        for item in problem.prescribed:  # prescribed zeros are not free either
-            dofs = np.asarray(item[2].dofs)
-            fa = self.free.getArray()
-            fa[dofs[dofs < n_owned]] = 0.0
-            self.free.setArray(fa)
-        self.g_inf = float(self.g.norm(_inf()))
-        self.norm = 0.0
-
-    def __call__(self):
-        prob = self.problem
-        w = prob.w.x.petsc_vec
-        eps = 1e-7 * max(float(w.norm(_inf())), self.g_inf) / self.g_inf
-        b0 = prob.internal_force()
-        w.axpy(eps, self.g)
-        prob.w.x.scatter_forward()
-        b1 = prob.internal_force()
-        w.axpy(-eps, self.g)
-        prob.w.x.scatter_forward()
-        b1.axpy(-1.0, b0)
-        b1.scale(-1.0 / eps)
-        self.q.pointwiseMult(b1, self.free)
-        self.norm = float(self.q.norm())
-        self.q.axpy(1.0, self.g)  # the prescribed rows: g (unit diagonal there)
-        for v in (b0, b1):
-            v.destroy()
-        return self.q
-
-    def destroy(self) -> None:
-        for v in (self.g, self.q, self.free):
-            v.destroy()
-
-
-def _inf():
-    from petsc4py import PETSc
-
-    return PETSc.NormType.NORM_INFINITY
-
-
-class _LDLT:
-    """MUMPS LDL^T of the tangent with its inertia (own KSP, settings of ``nonlinear``)."""
-
-    def __init__(self, comm) -> None:
-        from .nonlinear import ldlt_solver
-
-        self.ksp = ldlt_solver(comm)
-
-    def factor(self, A) -> int:
-        from .nonlinear import factor_with_inertia
-
-        negative, why = factor_with_inertia(self.ksp, A)
-        if why is not None:
-            raise _Failure(why)
-        return negative
-
-    def solve(self, b, x) -> None:
-        self.ksp.solve(b, x)
-        if self.ksp.getConvergedReason() < 0:
-            raise _Failure("linear solve failed")
-
-    def destroy(self) -> None:
-        from petsc4py import PETSc
-
-        comm = self.ksp.getComm()
-        self.ksp.destroy()
-        PETSc.garbage_cleanup(comm)  # its factor, deferred in parallel (branch_switching)
-
-
-def _constraint_weights(problem, rotation_scale: float):
-    """A Vec with 1 on the owned translation dofs, ``rotation_scale^2`` on the rotation
-    dofs, and the number of translation (and, if weighted, rotation) dofs."""
-    V = problem.V
-    n_owned = V.dofmap.index_map.size_local * V.dofmap.index_map_bs
-    m = problem.w.x.petsc_vec.duplicate()
-    m.set(0.0)
-    arr = m.getArray()
-    for sub, weight in ((0, 1.0), (1, rotation_scale**2)):
-        _, parent = V.sub(sub).collapse()
-        parent = np.asarray(parent, dtype=np.int64).ravel()
-        arr[parent[parent < n_owned]] = weight
-    m.setArray(arr)
-    count = m.duplicate()
-    count.setArray((arr > 0).astype(float))
-    n = count.sum()
-    count.destroy()
-    return m, n
+from ...linalg.solve import SolverError
+from .options import ArcLengthOptions, ArcLengthPath
+from .parts import (
+    _LDLT,
+    _constraint_weights,
+    _DisplacementDirection,
+    _Failure,
+    _LoadDirection,
+)
 
 
 def solve_arc_length(
@@ -316,7 +36,7 @@ def solve_arc_length(
 
     Parameters
     ----------
-    problem : shell_fe.nonlinear.NonlinearShell
+    problem : shell_fe.problem.nonlinear.NonlinearShell
         With homogeneous supports; its state ``w`` is overwritten (the last state stays).
     options : ArcLengthOptions
     probes : dict, optional
@@ -344,7 +64,7 @@ def solve_arc_length(
         assembly per iteration, the residual itself is exact).
     stop_unstable : bool
         End the path at the first converged state whose tangent has a negative pivot
-        (that state included; for branch switching, :mod:`shell_fe.branch_switching`).
+        (that state included; for branch switching, :mod:`shell_fe.continuation.branch_switching`).
     on_state : callable, optional
         ``on_state(state)`` after every converged step (after ``on_step`` and ``stop``), ``state`` a
         dict with what a continuation needs to repeat the rest of the path exactly:
