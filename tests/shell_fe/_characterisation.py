@@ -62,6 +62,32 @@ def dumps(obj, indent: int = 0) -> str:
     return json.dumps(obj)
 
 
+def machine() -> dict:
+    """What the round-off of a run depends on besides the code: the CPU model and its
+    vector extensions (they choose BLAS's kernels), the machine type, numpy's version."""
+    import platform
+
+    import numpy as np
+
+    model, flags = "", set()
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            key, _, value = line.partition(":")
+            if key.strip() == "model name" and not model:
+                model = value.strip()
+            elif key.strip() == "flags" and not flags:
+                flags = set(value.split())
+    except OSError:
+        pass
+    vector = sorted(flags & {"sse4_2", "avx", "avx2", "fma", "avx512f", "avx512_vnni"})
+    return {
+        "cpu": model,
+        "vector_extensions": vector,
+        "machine": platform.machine(),
+        "numpy": np.__version__,
+    }
+
+
 def load(name: str) -> dict:
     """The reference file ``data/<name>``."""
     return json.loads((DATA / name).read_text())

@@ -41,6 +41,7 @@ rewrites them (:func:`_regenerate`).  Serial runs only.
 from __future__ import annotations
 
 import dataclasses
+import math
 
 import pytest
 
@@ -48,7 +49,7 @@ pytest.importorskip("dolfinx_solver")
 
 import dolfinx_solver  # noqa: F401  (before dolfinx and petsc4py)
 
-from ._characterisation import compare, load, plain, regenerating, store
+from ._characterisation import compare, load, machine, plain, regenerating, store
 
 FILE = "characterisation_snap.json"
 
@@ -149,7 +150,27 @@ def _regenerate(names=None) -> None:
 
 
 def _store(name: str, result: dict) -> None:
-    store(FILE, HEADER, name, {**CASES[name], "result": result})
+    store(FILE, {**HEADER, "machine": machine()}, name, {**CASES[name], "result": result})
+
+
+#: The summary values that the part of the path before its first branch switch decides.
+BEFORE_THE_SWITCH = ("n_dofs", "stroke_m", "F_snap_N", "u_snap_m", "method", "options")
+
+
+def _compare_before_the_switch(got: dict, ref: dict, name: str) -> None:
+    """On another machine: the states up to the first switch (or the peak) at 1e-8.
+
+    A path's step structure after a failed attempt depends on the round-off (the
+    module docstring); before the first switch every state is a converged Newton state
+    of the same steps, equal to far below 1e-8 on any machine.
+    """
+    u_switch = ref["switches"][0]["u_mm"] * 1e-3 if ref["switches"] else math.inf
+    n = sum(u < u_switch for u in ref["u_m"])
+    assert n > 2, f"{name}: no state before the first switch to compare"
+    for key in BEFORE_THE_SWITCH:
+        compare(got[key], ref[key], f"{name}.{key}")
+    for key in ("u_m", "F_N", "negative_pivots", "energy_J"):
+        compare(got[key][:n], ref[key][:n], f"{name}.{key}[:{n}]")
 
 
 @pytest.mark.slow
@@ -163,7 +184,26 @@ def test_fe_snap_path_unchanged(name):
     ref = load(FILE)["cases"][name]
     assert ref["design_mm"] == case["design_mm"]
     assert ref["settings"] == case["settings"], "the reference was made with other settings"
-    compare(got, ref["result"], name)
+    if ref.get("machine") == machine():
+        compare(got, ref["result"], name)
+    else:  # the round-off differs: only the path before the first switch is comparable
+        _compare_before_the_switch(got, ref["result"], name)
     # the case still shows what it was chosen for: the limit point and a branch switch
     assert ref["result"]["complete"]
     assert len(ref["result"]["switches"]) >= 1
+
+
+def test_the_comparison_before_the_switch_detects_a_change():
+    """The check used on another machine: the reference passes against itself, a change
+    of 1e-7 in a state before the switch fails, one after the switch does not count."""
+    import copy
+
+    for name, case in load(FILE)["cases"].items():
+        ref = case["result"]
+        _compare_before_the_switch(copy.deepcopy(ref), ref, name)
+        before, after = copy.deepcopy(ref), copy.deepcopy(ref)
+        before["F_N"][2] *= 1 + 1e-7
+        with pytest.raises(AssertionError):
+            _compare_before_the_switch(before, ref, name)
+        after["F_N"][-1] *= 1 + 1e-3
+        _compare_before_the_switch(after, ref, name)
