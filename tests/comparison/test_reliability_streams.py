@@ -170,3 +170,36 @@ def test_vtk_output_without_meshio_is_refused_before_any_work(tmp_path, monkeypa
         "(pip install -e '.[fe]'); or set vtk = false"
     )
     assert not out.exists()
+
+
+@pytest.mark.parametrize(
+    ("module", "name"),
+    [("shell_fe.linalg.solve", "SolverError"), ("bar_hinge.solvers", "ConvergenceError")],
+)
+def test_a_solver_failure_is_exit_3_with_its_advice(module, name, capsys):
+    """A solver's own non-convergence (from the module that defines or exports it) is
+    exit status 3 with the advice; a TimeoutError is not (one line, exit status 1)."""
+    import importlib
+
+    from comparison.cli import EXIT_NOT_CONVERGED
+
+    error = getattr(importlib.import_module(module), name)
+    details = {"step": 3, "iteration": 25, "residual": 1e2, "load_factor": 0.5}
+
+    def fail(args):
+        if name == "ConvergenceError":
+            raise error("no convergence", **details)
+        raise error("no convergence (step 3, iteration 25)")
+
+    assert main(["design", *DESIGN], commands={"design": fail}) == EXIT_NOT_CONVERGED
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("kresling: did not converge: no convergence (step 3, iteration 25")
+    assert "Try more --steps" in err
+
+    def time_out(args):
+        raise TimeoutError("JIT compilation timed out")
+
+    assert main(["design", *DESIGN], commands={"design": time_out}) == EXIT_OS_ERROR
+    assert capsys.readouterr().err.strip() == (
+        "kresling: error: TimeoutError: JIT compilation timed out"
+    )
