@@ -18,12 +18,12 @@ from __future__ import annotations
 
 import hashlib
 import json
-import sys
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 from ._io import atomic_write_text
+from ._messages import say
 
 #: Layout of the cache entries.  4: the entry carries the hashes of its inputs and value.
 CACHE_VERSION = "4"
@@ -67,15 +67,8 @@ def as_stored(value: Any) -> Any:
 
 
 def warn_stderr(message: str) -> None:
-    """One ``kresling: warning:`` line on stderr (through tqdm, so a progress bar stays
-    intact)."""
-    line = f"kresling: warning: {message}"
-    try:
-        from tqdm import tqdm
-    except ImportError:
-        print(line, file=sys.stderr, flush=True)
-    else:
-        tqdm.write(line, file=sys.stderr)
+    """One ``kresling: warning:`` line on stderr (a progress bar stays intact)."""
+    say(f"warning: {message}")
 
 
 class ResultCache:

@@ -51,6 +51,7 @@ from pathlib import Path
 from types import ModuleType
 
 from ._flock import Lock, holder_pid, try_lock
+from ._messages import say
 
 __all__ = [
     "FOREIGN_STALE_S",
@@ -104,18 +105,6 @@ class FormFiles:
             return None
 
 
-def _say(text: str) -> None:
-    """One ``kresling:`` line on stderr (through tqdm when it is loaded: a progress bar
-    stays intact)."""
-    line = f"kresling: {text}"
-    tqdm = getattr(sys.modules.get("tqdm"), "tqdm", None)
-    with contextlib.suppress(OSError, ValueError, AttributeError):
-        if tqdm is not None:
-            tqdm.write(line, file=sys.stderr)
-        else:
-            print(line, file=sys.stderr, flush=True)
-
-
 def _remove(path: Path) -> None:
     with contextlib.suppress(FileNotFoundError):
         os.unlink(path)
@@ -130,7 +119,7 @@ def _take_stale(files: FormFiles, lock: Lock) -> bool:
         return False  # a process that takes no lock may still be compiling it
     _remove(files.c)
     who = f"of PID {dead}" if dead is not None else f"without a lock, {age or 0:.0f} s old"
-    _say(f"a form compile {who} did not finish ({files.c}); compiling it again")
+    say(f"a form compile {who} did not finish ({files.c}); compiling it again")
     return True
 
 
@@ -166,7 +155,7 @@ def _announce(files: FormFiles, waited: float) -> None:
         return
     _announced.add(pid)
     who = f"PID {pid}" if pid is not None else "a process that takes no lock"
-    _say(f"waiting for the form compile of {who} ({files.name}, {waited:.0f} s so far)")
+    say(f"waiting for the form compile of {who} ({files.name}, {waited:.0f} s so far)")
 
 
 def acquire(files: FormFiles, timeout: float = 10.0, poll: float | None = None) -> Lock | None:

@@ -151,14 +151,14 @@ def _watch() -> None:
     while True:
         signum = signal.sigwait(set(ENDING))
         if not _watching or signum not in _handled:  # the main thread takes it again
-            _stop_watching_in_thread(signum)
+            _redeliver(signum)
             continue
         _thread.interrupt_main(signum)
         with contextlib.suppress(OSError, ValueError):
             signal.pthread_kill(threading.main_thread().ident, _WAKE)
 
 
-def _stop_watching_in_thread(signum: int) -> None:
+def _redeliver(signum: int) -> None:
     """A signal the watcher no longer hands on: deliver it to the process as it is."""
     if signal.getsignal(signum) == signal.SIG_IGN:
         return

@@ -135,13 +135,11 @@ def plot_arm_configurations(
         fontsize=10,
     )
     fig.tight_layout()
-    from meshes.files import atomic_file, figure_metadata
+    from meshes.files import save_figure
 
     path = Path(path)
-    fmt = path.suffix.lstrip(".").lower() or None
     try:
-        with atomic_file(path, mark=False) as tmp:
-            fig.savefig(tmp, dpi=dpi, format=fmt, metadata=figure_metadata(fmt or "png"))
+        save_figure(fig, path, dpi=dpi)
     finally:
         plt.close(fig)
     return path

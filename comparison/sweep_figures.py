@@ -38,11 +38,9 @@ def save_png(fig, path: Path, dpi: int = 150) -> Path:
     """Write ``fig`` as PNG to ``path``: atomically, with kresling's mark in its metadata
     (:mod:`meshes.files`); a failed write raises an ``OSError`` naming ``path`` and leaves
     ``path`` as it was.  ``dpi`` in dots per inch."""
-    from meshes.files import atomic_file, figure_metadata
+    from meshes.files import save_figure
 
-    with atomic_file(path, mark=False) as tmp:
-        fig.savefig(tmp, dpi=dpi, format="png", metadata=figure_metadata("png"))
-    return path
+    return save_figure(fig, path, dpi=dpi, fmt="png")
 
 
 def _map_figure(

@@ -39,6 +39,7 @@ __all__ = [
     "figure_metadata",
     "has_mark",
     "named_error",
+    "save_figure",
     "umask",
     "write_bytes",
 ]
@@ -237,6 +238,17 @@ def atomic_file(path: str | Path, *, mark: bool = True) -> Iterator[Path]:
     except BaseException:
         tmp.unlink(missing_ok=True)
         raise
+
+
+def save_figure(fig, path: str | Path, *, dpi: int, fmt: str | None = None) -> Path:
+    """``fig.savefig`` (matplotlib) to ``path`` atomically (:func:`atomic_file`), with
+    :data:`MARK` in its metadata (:func:`figure_metadata`); ``fmt`` defaults to the extension
+    of ``path`` (png if it has none).  Returns ``path``."""
+    path = Path(path)
+    fmt = fmt or path.suffix.lstrip(".").lower() or None
+    with atomic_file(path, mark=False) as tmp:
+        fig.savefig(tmp, dpi=dpi, format=fmt, metadata=figure_metadata(fmt or "png"))
+    return path
 
 
 def write_bytes(path: str | Path, data: bytes, *, mark: bool = False) -> Path:

@@ -153,10 +153,13 @@ def select_design(
     untrusted = sum(p is not None for p in problems)
     first_untrusted = next(((i, p) for i, p in enumerate(problems) if p is not None), None)
     if not valid:
-        detail = next((p for p in problems if p is not None), None)
         raise ValueError(
             f"no successful design among the {len(rows)} sweep rows"
-            + (f" ({untrusted} untrusted rows skipped, first: {detail})" if untrusted else "")
+            + (
+                f" ({untrusted} untrusted rows skipped, first: {first_untrusted[1]})"
+                if first_untrusted
+                else ""
+            )
         )
     excluded = {name: 0 for name, value in asdict(constraints).items() if value}
     candidates = []

@@ -330,6 +330,7 @@ def _check_scalars(ck: dict) -> str | None:
 
 
 def _check_json(ck: dict) -> str | None:
+    parsed = {}
     for name, kind in (("switches", list), ("track", dict)):
         a = ck[name]
         if a.shape != () or a.dtype.kind != "U":
@@ -340,8 +341,8 @@ def _check_json(ck: dict) -> str | None:
             return f"{name} is not JSON"
         if not isinstance(value, kind):
             return f"{name} is not a JSON {'list' if kind is list else 'object'}"
-    track = json.loads(str(ck["track"]))
-    bad = [k for k, v in track.items() if isinstance(v, float) and not np.isfinite(v)]
+        parsed[name] = value
+    bad = [k for k, v in parsed["track"].items() if isinstance(v, float) and not np.isfinite(v)]
     if bad:
         return f"track holds a NaN or infinite {', '.join(bad)}"
     return None

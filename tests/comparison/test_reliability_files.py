@@ -38,26 +38,14 @@ from comparison._io import REPORT_STAMP, RUN_STAMP, atomic_directory, atomic_wri
 from comparison.cli import main
 from meshes.files import MARK, has_mark
 
+from .test_cli_snap_fe import _stand_in
+from .test_scene import GOOD as SCENE
+
 DESIGN = ["--N", "8", "--lam", "0.8", "--L0", "30"]
 MESH = ["mesh", *DESIGN, "--h", "30", "--strip-width", "3", "--min-across", "1"]
 SWEEP = ["sweep", "--N", "4", "--lam", "0.8,0.9", "--L0", "15", "--workers", "1"]
 SWEEP += ["--no-progress"]
 FIGURES = ("sweep_stiffness_ratio.png", "sweep_snap_force.png", "sweep_facet_angle_ratio.png")
-SCENE = """
-name = "t"
-[design]
-N = 8
-lam = 0.8
-L0_mm = 15
-R_mm = 30
-
-[[case]]
-test = "bend"
-states = [0, 0]
-
-[models.bar_hinge]
-steps = 2
-"""
 VTK_OUTPUTS = "\n[outputs]\nvtk = true\n"
 USER = b"the user's own file\n"
 
@@ -622,32 +610,8 @@ def test_fe_nonlinear_bend_vtk_not_written_prints_the_result_first(tmp_path, cap
 
 
 def _snap_result():
-    from shell_fe.kresling.snap import REGIONS, SNAP_OPTIONS, TERMS, FESnapResult, SnapEnergy
-
-    u = np.linspace(0.0, 0.1, 5)
-    return FESnapResult(
-        complete=True,
-        ending="complete",
-        u=u,
-        force=np.array([0.0, 2.0, 1.0, -0.5, 0.5]),
-        F_snap=2.0,
-        u_snap=0.025,
-        F_min=-0.5,
-        bistable=True,
-        u_state0=0.0875,
-        stroke=0.1,
-        energy=SnapEnergy(REGIONS, TERMS, np.zeros((5, len(REGIONS), len(TERMS)))),
-        negative_pivots=np.zeros(5, dtype=int),
-        n_dofs=123,
-        steps=4,
-        newton_iterations=20,
-        cutbacks=0,
-        method="arc length",
-        h=0.032,
-        strip_width=0.001,
-        runtime=1.0,
-        options=SNAP_OPTIONS,
-    )
+    """A stand-in FE snap result (the one of the FE snap command's tests)."""
+    return _stand_in(h=0.032, strip_width=0.001)
 
 
 @pytest.mark.fe

@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from ...scene.checks import is_number
 from .config import SweepConfig
 from .grid import DesignPoint, clean
 
@@ -241,7 +242,7 @@ def row_problem(row: dict[str, Any]) -> str | None:
     for column in ("K_B1_Nm_per_rad", "K_B0_Nm_per_rad", "stiffness_ratio"):
         if not row[column] > 0:
             return f"status ok but {column} = {row[column]!r} is not > 0"
-    if not isinstance(row.get("bistable"), bool | np.bool_):
+    if not _is_bool(row.get("bistable")):
         return f"status ok but bistable is {row.get('bistable')!r}"
     return None
 
@@ -258,9 +259,7 @@ GEOMETRY_RTOL = 1e-8
 def _number(row: dict[str, Any], column: str) -> float | None:
     """The finite number in ``column``, or None (missing, not a number, or non-finite)."""
     value = row.get(column)
-    if isinstance(value, bool) or not isinstance(value, float | int) or not math.isfinite(value):
-        return None
-    return float(value)
+    return float(value) if is_number(value) else None
 
 
 def _close(a: float, b: float, rtol: float, atol: float = 0.0) -> bool:
